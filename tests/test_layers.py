@@ -55,7 +55,18 @@ FORBIDDEN: dict[str, set[str]] = {
     "sadsl.logic": {"sadsl.compile", "sadsl.rl", "sadsl.render", "sadsl.gym", "sadsl.checks"},
     "sadsl.compile": {"sadsl.rl", "sadsl.render", "sadsl.gym"},
     "sadsl.render": {"sadsl.gym"},
-    "sadsl.rl": {"sadsl.render", "sadsl.gym"},
+    "sadsl.rl": {"sadsl.render", "sadsl.gym", "sadsl.experiments"},
+    "sadsl.support": {
+        "sadsl.ir",
+        "sadsl.syntax",
+        "sadsl.checks",
+        "sadsl.logic",
+        "sadsl.compile",
+        "sadsl.rl",
+        "sadsl.render",
+        "sadsl.gym",
+        "sadsl.experiments",
+    },
 }
 THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per layer
     "sadsl.ir": set(),
@@ -64,6 +75,7 @@ THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per 
     "sadsl.checks": set(),
     "sadsl.logic": set(),
     "sadsl.syntax": {"lark"},
+    "sadsl.support": set(),
 }
 HEAVY = {"matplotlib", "gymnasium", "graphviz", "numba", "tqdm"}
 
@@ -145,6 +157,10 @@ def test_import_rules(name: str, path: Path) -> None:
                 "pathlib",
                 "contextlib",
                 "enum",
+                "os",
+                "errno",
+                "tempfile",
+                "gc",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"

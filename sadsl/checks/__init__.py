@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 from ..errors import Diagnostic, Span, SpecError
 from ..ir import Automaton, Formula, Spec
-from ..perf import paused_gc
 from ..regions import Region, Space
+from ..support.perf import paused_gc
 from ..symbolic import SymbolicAutomaton
 from .base import MAX_NUMBER
 from .formula import FormulaChecks

@@ -38,7 +38,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
-    from ..fileio import atomic_write_text
+    from ..support.outputs import atomic_write_text
 
     spec = load_spec(args.spec)
     dense = {"auto": None, "yes": True, "no": False}[args.dense]

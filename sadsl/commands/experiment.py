@@ -60,9 +60,9 @@ def _csv_list(text: str | None, kind: type) -> list:  # type: ignore[type-arg]
 def run(args: argparse.Namespace) -> int:
     import os
 
+    from ..experiments.progress import Progress
     from ..paths import PAPER_TASKS
     from ..rl.experiment import load_plan, plan_jobs, run_sweep
-    from ..rl.progress import Progress
 
     if args.quick and args.episodes_scale != 1.0:
         raise UsageError("sadsl: --quick is --episodes-scale 0.1; give one of them")
@@ -137,8 +137,8 @@ def run(args: argparse.Namespace) -> int:
 def write_report(out: str | Path, *, plots: bool = True) -> list[Path]:
     import json
 
-    from ..fileio import atomic_write_text
-    from ..rl.report import build_report, summary_markdown, write_tables
+    from ..experiments.report import build_report, summary_markdown, write_tables
+    from ..support.outputs import atomic_write_text
 
     report = build_report(out)
     paths = write_tables(report, out)
@@ -146,7 +146,7 @@ def write_report(out: str | Path, *, plots: bool = True) -> list[Path]:
     wall = json.loads(sweep.read_text()).get("wall_seconds") if sweep.is_file() else None
     if plots:
         try:
-            from ..rl.plots import plot_task, save_figure
+            from ..experiments.plots import plot_task, save_figure
 
             for task in report.tasks:
                 fig = plot_task(report, task)

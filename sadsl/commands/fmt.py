@@ -23,7 +23,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fileio import atomic_write_text
+    from ..support.outputs import atomic_write_text
     from ..syntax import format_spec
 
     status = EXIT_OK

@@ -34,8 +34,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..experiments.progress import Progress
     from ..rl import load_task
-    from ..rl.progress import Progress
     from ..rl.train import run_dir_name, train, write_run
 
     if args.episodes is not None and args.episodes < 1:

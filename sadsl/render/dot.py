@@ -11,7 +11,7 @@ from typing import Literal
 
 from ..compile import CompiledSpec
 from ..errors import Diagnostic, SadslError
-from ..fileio import atomic_write_bytes, atomic_write_text
+from ..support.outputs import atomic_write_bytes, atomic_write_text
 from .labels import dot_attrs, dot_string, html_text, number, pretty_guard
 
 __all__ = [

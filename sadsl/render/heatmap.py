@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from ..compile import CompiledSpec
 from ..errors import NotApplicableError, SadslError
-from ..figures import FIGURE_FORMATS, save_figure
+from .figures import FIGURE_FORMATS, save_figure
 from .panels import PanelGrid
 
 if TYPE_CHECKING:

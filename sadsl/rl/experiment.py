@@ -246,7 +246,7 @@ def _drain(q: Any, done_eps: dict[str, int]) -> None:
 def _record_sweep(
     out_dir: Path, jobs: Sequence[Job], seconds: float, n_jobs: int, interrupted: bool
 ) -> None:
-    from ..fileio import atomic_write_text
+    from ..support.outputs import atomic_write_text
 
     path = out_dir / "sweep.json"
     previous: dict[str, Any] = {}

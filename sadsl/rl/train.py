@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..fileio import atomic_write_bytes, atomic_write_text
+from ..support.outputs import atomic_write_bytes, atomic_write_text
 from .evaluate import TIE_POOL, eval_tables, exact_acceptance, sampled_acceptance
 from .product import Product, build_product
 from .qlearning import kernel_inputs, make_engine

@@ -12,7 +12,7 @@ from lark.exceptions import LarkError, UnexpectedInput
 
 from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
 from ..ir import Spec
-from ..perf import paused_gc
+from ..support.perf import paused_gc
 from .messages import syntax_error
 from .transformer import MAX_DEPTH, MAX_NUMBER_CHARS, TransformLimit, tree_to_spec
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..fileio import atomic_write_text
 from ..paths import PAPER_TASKS
-from .evaluate import wilson
-from .train import CURVE_COLUMNS
+from ..rl.evaluate import wilson
+from ..rl.train import CURVE_COLUMNS
+from ..support.outputs import atomic_write_text
 
 __all__ = ["MethodSummary", "Report", "build_report", "load_runs"]
 

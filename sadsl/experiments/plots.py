@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..figures import save_figure
+from ..render.figures import save_figure
 from .report import Report, pooled
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["COLORS", "plot_task", "save_figure"]  # save_figure: from sadsl.figures
+__all__ = ["COLORS", "plot_task", "save_figure"]  # save_figure: from sadsl.render.figures
 
 COLORS = {"symbolic": "#1f77b4", "sparse": "#7f7f7f", "lavaei": "#d62728", "taumdp": "#2ca02c"}
 LABELS = {

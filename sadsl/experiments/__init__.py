@@ -1,0 +1,1 @@
+"""Experiments: sweeps of training runs, their reports, plots and progress display."""

@@ -1,0 +1,1 @@
+"""Cross-cutting support for every stage: safe file output and small performance helpers."""
