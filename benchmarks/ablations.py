@@ -23,9 +23,10 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import sadsl
-from sadsl.paths import find_task
-from sadsl.rl import build_product, load_task
-from sadsl.rl.train import train
+from sadsl import load_task
+from sadsl.experiments.run import train
+from sadsl.rl import build_product
+from sadsl.rl.tasks import find_task
 
 CONFIGS: dict[str, dict[str, Any]] = {
     "default": {},

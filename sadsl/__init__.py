@@ -29,11 +29,13 @@ from .ir import Spec
 from .syntax import format_spec
 
 if TYPE_CHECKING:
+    from .api import load_task, make_task, solve
     from .compile import CompiledSpec, compile_spec
+    from .experiments.run import RunRecord, train
     from .render import plot_potential, render, save_figure, to_dot
-    from .rl import load_task
-    from .rl.solve import solve
-    from .rl.train import RunRecord, train
+    from .rl.envs import FiniteMDP, finite_mdp
+    from .rl.methods import method_names
+    from .rl.tasks import TrainConfig
 
 __version__ = "0.1.0"
 
@@ -41,6 +43,7 @@ __all__ = [
     "CompileError",
     "CompiledSpec",
     "Diagnostic",
+    "FiniteMDP",
     "NotApplicableError",
     "RunRecord",
     "SadslError",
@@ -49,12 +52,16 @@ __all__ = [
     "SpecError",
     "SpecSyntaxError",
     "TaskError",
+    "TrainConfig",
     "__version__",
     "check",
     "compile_spec",
+    "finite_mdp",
     "format_spec",
     "load",
     "load_task",
+    "make_task",
+    "method_names",
     "parse",
     "plot_potential",
     "render",
@@ -72,10 +79,15 @@ _LAZY = {
     "render": "sadsl.render",
     "plot_potential": "sadsl.render",
     "save_figure": "sadsl.render",
-    "load_task": "sadsl.rl",
-    "train": "sadsl.rl.train",
-    "RunRecord": "sadsl.rl.train",
-    "solve": "sadsl.rl.solve",
+    "load_task": "sadsl.api",
+    "make_task": "sadsl.api",
+    "solve": "sadsl.api",
+    "train": "sadsl.experiments.run",
+    "RunRecord": "sadsl.experiments.run",
+    "FiniteMDP": "sadsl.rl.envs",
+    "finite_mdp": "sadsl.rl.envs",
+    "method_names": "sadsl.rl.methods",
+    "TrainConfig": "sadsl.rl.tasks",
 }
 
 

@@ -1,8 +1,14 @@
-"""The spec-level public functions: parse, load, check (text -> IR -> diagnostics)."""
+"""The public functions that join stages: parse, load, check, and the task loaders.
+
+Task files name a spec; :func:`load_task` reads it with :func:`load`, so the RL layer
+never parses spec text itself.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from .checks import analyse
 from .errors import Diagnostic, SpecError
@@ -10,7 +16,13 @@ from .ir import Spec
 from .syntax import decode_source
 from .syntax import parse as _parse_syntax
 
-__all__ = ["check", "load", "parse"]
+if TYPE_CHECKING:
+    from .rl.envs import FiniteMDP
+    from .rl.learners import Solution
+    from .rl.tasks import Task, TrainConfig
+    from .rl.tasks.located import Override
+
+__all__ = ["check", "load", "load_task", "make_task", "parse", "parse_task", "solve"]
 
 
 def parse(text: str, filename: str = "<input>", *, check: bool = True) -> Spec:
@@ -36,3 +48,63 @@ def load(path: str | Path, *, check: bool = True) -> Spec:
 def check(spec: Spec) -> tuple[Diagnostic, ...]:
     """Every diagnostic (errors and warnings) of a parsed spec, sorted by position."""
     return analyse(spec).diagnostics
+
+
+def load_task(task: str | Path, overrides: Mapping[str, Any] | Iterable[Override] = ()) -> Task:
+    """Load a task file (a path, or the name of a bundled task such as ``"reach"``).
+
+    ``overrides`` replace keys of the file, e.g. ``{"env.slip": 0.2, "train.episodes": 50}``
+    (validated as if they were in the file).  Raises :class:`~sadsl.errors.TaskError`
+    listing every problem, positioned in the file (or at the override).
+    """
+    from .rl.tasks import find_task, read_task
+
+    return read_task(find_task(task), load, _overrides(overrides))
+
+
+def _overrides(given: Mapping[str, Any] | Iterable[Override]) -> tuple[Override, ...]:
+    from .rl.tasks.located import Override
+
+    if isinstance(given, Mapping):
+        return tuple(Override(str(k), v) for k, v in given.items())
+    out = tuple(given)
+    for o in out:
+        if not isinstance(o, Override):
+            raise TypeError(f"overrides must be a mapping or Override objects, got {o!r}")
+    return out
+
+
+def parse_task(text: str, filename: str = "<task>", *, base: str | Path | None = None) -> Task:
+    """Validate task-file text; the spec path is relative to ``base``."""
+    from .rl.tasks import parse_task as _parse_task
+
+    return _parse_task(
+        text, filename, base=Path(base) if base is not None else None, load_spec=load
+    )
+
+
+def make_task(
+    spec: Spec | str | Path,
+    mdp: FiniteMDP,
+    horizon: int,
+    *,
+    train: TrainConfig | None = None,
+    name: str = "task",
+    **options: Any,
+) -> Task:
+    """A task from a spec (a parsed :class:`Spec` or a ``.sa`` path) and any finite MDP
+    (:func:`sadsl.finite_mdp`); ``options``: ``metric``, ``region_distance``."""
+    from .rl.tasks import make_task as _make_task
+
+    parsed = spec if isinstance(spec, Spec) else load(spec)
+    return _make_task(parsed, mdp, horizon, train=train, name=name, **options)
+
+
+def solve(task: Task | str | Path) -> Solution:
+    """p* and the optimal first action(s) of a task (a :class:`Task`, a task file or name)."""
+    from .rl.learners import solve_product
+    from .rl.product import build_product
+    from .rl.tasks import Task
+
+    loaded = task if isinstance(task, Task) else load_task(task)
+    return solve_product(build_product(loaded))

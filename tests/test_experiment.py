@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from sadsl.cli import main
-from sadsl.rl.experiment import plan_jobs
-from sadsl.rl.train import CURVE_COLUMNS
+from sadsl.experiments.run import CURVE_COLUMNS
+from sadsl.experiments.sweep import plan_jobs
 
 ROOT = Path(__file__).resolve().parents[1]
 TASKS = ["reach", "recurrence", "sequential", "branching"]

@@ -19,10 +19,12 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from gridtasks import grid_of  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import sadsl  # noqa: E402
 import sadsl.gym  # noqa: E402
+from sadsl import load_task  # noqa: E402
 from sadsl.errors import SadslError  # noqa: E402
 from sadsl.gym import (  # noqa: E402
     TASK_IDS,
@@ -32,8 +34,8 @@ from sadsl.gym import (  # noqa: E402
     ValuationError,
     register_tasks,
 )
-from sadsl.rl import build_product, load_task, reward_tables  # noqa: E402
-from sadsl.rl.gridworld import GridWorld  # noqa: E402
+from sadsl.rl import build_product, reward_tables  # noqa: E402
+from sadsl.rl.envs.gridworld import GridWorld  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
@@ -120,7 +122,7 @@ def test_registered_ids_pass_check_env(name: str) -> None:
     check_env(env.unwrapped)
     assert env.spec.max_episode_steps == load_task(SPECS / f"{name}.toml").horizon
     assert isinstance(env.unwrapped, TaskEnv)
-    check_env(gym.make(TASK_IDS[name], flatten=True, reward="lavaei", observation="xy"))
+    check_env(gym.make(TASK_IDS[name], flatten=True, reward="lavaei", observation="labels"))
 
 
 def test_wrapper_passes_check_env_on_other_envs() -> None:
@@ -129,7 +131,7 @@ def test_wrapper_passes_check_env_on_other_envs() -> None:
     check_env(frozen_lake(flatten=True, reward="sparse"), skip_render_check=True)
     check_env(thermostat(noise=0.5), skip_render_check=True)  # Room has no spec nor render
     grid = GridWorld((5, 4), (0, 0), 0.2, frozenset({(2, 2)}))
-    check_env(GridWorldEnv(grid, observation="xy", render_mode="ansi"))
+    check_env(GridWorldEnv(grid, observation="labels", render_mode="ansi"))
 
 
 def test_spec_of_a_wrapped_env_recreates_it() -> None:
@@ -181,7 +183,7 @@ def test_same_seed_same_trajectory(make: Callable[[], Any]) -> None:
 def test_grid_env_draws_the_slip_from_np_random() -> None:
     grid = GridWorld((6, 5), (1, 1), 0.4, frozenset({(3, 3)}))
     env = GridWorldEnv(grid)
-    xy = GridWorldEnv(grid, observation="xy")
+    xy = GridWorldEnv(grid, observation="labels")
     obs, _ = env.reset(seed=11)
     xy.reset(seed=11)
     rng = copy.deepcopy(env.np_random)
@@ -221,12 +223,12 @@ def test_rewards_equal_the_backend_tables(name: str, method: str, variant: dict[
     )
     acc, rej = product.is_accepting, product.is_rejecting
     tor = variant.get("terminate_on_reject", False)
-    pot = product.potential()
+    pot = product.potential
     rng = np.random.default_rng(zlib.crc32(f"{name}-{method}".encode()))
     endings = set()
     for episode in range(8):
         s, info = env.reset(seed=episode)
-        assert s == product.start_state and info["accepted_at_reset"] is False
+        assert s == int(product.starts[0]) and info["accepted_at_reset"] is False
         for t in range(horizon):
             if rng.random() < 0.2:  # mostly downhill on Phi (it accepts), sometimes random
                 a = int(rng.integers(9))
@@ -239,7 +241,7 @@ def test_rewards_equal_the_backend_tables(name: str, method: str, variant: dict[
             entered = bool(acc[s2] and not acc[s])
             assert r == pytest.approx(tables.reward(s, s2, entered, term or trunc), abs=1e-12)
             assert info["phi"] == pot[s2] and info["is_success"] == acc[s2]
-            assert info["location_index"] == s2 // product.n_cells
+            assert info["location_index"] == s2 // product.n_env_states
             s = s2
             if term or trunc:
                 endings.add("accepted" if acc[s2] else "failed")
@@ -257,7 +259,7 @@ def test_dense_tables_and_exact_evaluation_agree(name: str) -> None:
     assert dense.dense and not exact.dense
     for method in ("symbolic", "lavaei"):
         a, b = (
-            SpecWrapper(gym.wrappers.TimeLimit(GridWorldEnv(task.grid), 120), c, reward=method)
+            SpecWrapper(gym.wrappers.TimeLimit(GridWorldEnv(grid_of(task)), 120), c, reward=method)
             for c in (dense, exact)
         )
         assert rollout(a, 1, 300) == rollout(b, 1, 300)
@@ -367,7 +369,9 @@ def test_construction_errors_are_clear() -> None:
     thermostat_sa = SPECS / "examples" / "thermostat.sa"
     with pytest.raises(ValueError, match="flatten=True needs a Discrete or 1-D MultiDiscrete"):
         SpecWrapper(Room(), thermostat_sa, valuation=room_valuation, flatten=True)
-    with pytest.raises(ValueError, match="unknown reward 'shaped': use one of sparse"):
+    with pytest.raises(
+        ValueError, match="unknown reward 'shaped': use one of symbolic, sparse, lavaei"
+    ):
         frozen_lake(reward="shaped")
     with pytest.raises(ValueError, match="'taumdp' is not a shaping"):
         frozen_lake(reward="taumdp")
@@ -379,7 +383,7 @@ def test_construction_errors_are_clear() -> None:
         SpecWrapper(gym.make("FrozenLake-v1"), spec)
     with pytest.raises(TypeError, match=r"unknown keyword.* revard"):
         gym.make("sadsl/Reach-v0", revard="sparse")
-    with pytest.raises(SadslError, match="cannot find the task 'nosuch'"):
+    with pytest.raises(SadslError, match="no task file 'nosuch'"):
         TaskEnv("nosuch")
 
 

@@ -1,10 +1,12 @@
 """The import rules of STYLE.md: data flows one way; lower layers never import higher ones.
 
-    text -> syntax -> ir -> checks -> compile -> {render, export, rl}
+    text -> syntax -> ir -> checks -> compile -> {render, export, rl} -> experiments
 
 ``ir``, ``regions`` and ``errors`` know nothing of lark, numpy, graphviz or RL; only
 ``syntax/parser.py`` and ``syntax/messages.py`` / ``transformer.py`` touch lark; ``rl``
-never imports ``render`` or ``gym``; heavy optional packages are imported lazily.
+works from compiled tables: it never imports the parser, the public facade, ``render``,
+``gym`` or ``experiments``; heavy optional packages are imported lazily; and no two
+modules of sadsl import each other, directly or through others.
 """
 
 from __future__ import annotations
@@ -55,7 +57,17 @@ FORBIDDEN: dict[str, set[str]] = {
     "sadsl.logic": {"sadsl.compile", "sadsl.rl", "sadsl.render", "sadsl.gym", "sadsl.checks"},
     "sadsl.compile": {"sadsl.rl", "sadsl.render", "sadsl.gym"},
     "sadsl.render": {"sadsl.gym"},
-    "sadsl.rl": {"sadsl.render", "sadsl.gym", "sadsl.experiments"},
+    "sadsl.rl": {
+        "sadsl.render",
+        "sadsl.gym",
+        "sadsl.experiments",
+        "sadsl.syntax",
+        "sadsl.api",
+        "sadsl.commands",
+        "sadsl.cli",
+    },
+    "sadsl.experiments": {"sadsl.gym", "sadsl.commands", "sadsl.cli"},
+    "sadsl.gym": {"sadsl.experiments", "sadsl.commands", "sadsl.cli"},
     "sadsl.support": {
         "sadsl.ir",
         "sadsl.syntax",
@@ -74,6 +86,7 @@ THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per 
     "sadsl.regions": set(),
     "sadsl.checks": set(),
     "sadsl.logic": set(),
+    "sadsl.logic.robustness": {"numpy"},  # STL robustness is numpy; sadsl.logic stays light
     "sadsl.syntax": {"lark"},
     "sadsl.support": set(),
 }
@@ -136,8 +149,10 @@ def test_import_rules(name: str, path: Path) -> None:
         if name == layer or name.startswith(layer + "."):
             bad = {m for m in everywhere for b in banned if m == b or m.startswith(b + ".")}
             assert not bad, f"{name} imports {sorted(bad)}"
-    for layer, allowed in THIRD_PARTY_TOP_LEVEL.items():
-        if name == layer or name.startswith(layer + "."):
+    layers = [k for k in THIRD_PARTY_TOP_LEVEL if name == k or name.startswith(k + ".")]
+    for layer in sorted(layers, key=len)[-1:]:  # the most specific rule applies
+        allowed = THIRD_PARTY_TOP_LEVEL[layer]
+        if True:
             third = {
                 m.split(".")[0] for m in top if not m.startswith("sadsl") and m != "__future__"
             }
@@ -167,7 +182,7 @@ def test_import_rules(name: str, path: Path) -> None:
             )
     heavy_top = {m.split(".")[0] for m in top} & HEAVY
     # sadsl.gym is the optional Gymnasium integration itself; numba loads behind a guard.
-    if name not in ("sadsl.rl.engine_numba",) and not name.startswith("sadsl.gym"):
+    if name not in ("sadsl.rl.learners.jit",) and not name.startswith("sadsl.gym"):
         assert not heavy_top, f"{name} imports {sorted(heavy_top)} at module level"
 
 
@@ -176,3 +191,44 @@ def test_only_syntax_imports_lark() -> None:
         everywhere, _ = imports(path, name)
         if any(m == "lark" or m.startswith("lark.") for m in everywhere):
             assert name.startswith("sadsl.syntax"), name
+
+
+def _runtime_imports(path: Path, name: str) -> set[str]:
+    """The sadsl modules a file imports when it runs (not under ``if TYPE_CHECKING``),
+    anywhere in the file (lazy imports inside functions count: they are part of the design)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    type_only: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for sub in node.body:
+                type_only.update(id(n) for n in ast.walk(sub))
+    known = {m for m, _ in MODULES}
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if id(node) in type_only or not isinstance(node, ast.Import | ast.ImportFrom):
+            continue
+        for mod in imports_of_stmt(node, package):
+            if isinstance(node, ast.ImportFrom):
+                # "from . import x" may name a submodule
+                for alias in node.names:
+                    if f"{mod}.{alias.name}" in known:
+                        out.add(f"{mod}.{alias.name}")
+            if mod in known:
+                out.add(mod)
+    return {m for m in out if m != name}
+
+
+def test_no_import_cycles() -> None:
+    """Every strongly connected component of sadsl's import graph is a single module."""
+    import networkx as nx
+
+    graph = nx.DiGraph()
+    for name, path in MODULES:
+        graph.add_node(name)
+        for target in _runtime_imports(path, name):
+            # a package imports its parent's __init__ implicitly; that is not a design edge
+            if not name.startswith(target + "."):
+                graph.add_edge(name, target)
+    cycles = [sorted(c) for c in nx.strongly_connected_components(graph) if len(c) > 1]
+    assert not cycles, f"import cycles: {cycles}"

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gridtasks import grid_of
 
 import sadsl
 from sadsl.cli import main
@@ -450,11 +451,13 @@ def test_heatmap_panels_and_data(spec: str) -> None:
 
 def test_heatmap_walls_start_and_locations() -> None:
     need_matplotlib()
-    from sadsl.rl import load_task
+    from sadsl import load_task
 
     task = load_task(SPECS / "branching.toml")
     c = compiled_of(SPECS / "branching.sa")
-    fig = plot_potential(c, walls=task.grid.walls, start=task.grid.start, locations=["q2", 0])
+    fig = plot_potential(
+        c, walls=grid_of(task).walls, start=grid_of(task).start, locations=["q2", 0]
+    )
     shown = panels(fig)
     assert list(shown) == ["q2", "q0"]
     for ax in shown.values():
@@ -463,9 +466,9 @@ def test_heatmap_walls_start_and_locations() -> None:
             (round(p.get_extents().y0 + 0.5), round(p.get_extents().x0 + 0.5))
             for p in walls.get_paths()
         )
-        assert cells == sorted(task.grid.walls)
+        assert cells == sorted(grid_of(task).walls)
         (star,) = [line for line in ax.lines if line.get_gid() == "start"]  # type: ignore[attr-defined]
-        assert (star.get_ydata()[0], star.get_xdata()[0]) == task.grid.start
+        assert (star.get_ydata()[0], star.get_xdata()[0]) == grid_of(task).start
     with pytest.raises(ValueError, match="no location named 'q9'"):
         plot_potential(c, locations=["q9"])
     with pytest.raises(ValueError, match="outside the spec's domain"):
@@ -580,9 +583,9 @@ def test_cli_without_matplotlib(
             "no location named 'q7'",
         ),
         (
-            ["sequential.sa", "--potential", "-o", "OUT.png", "--task", "branching.toml"],
+            ["reach.sa", "--potential", "-o", "OUT.png", "--task", "branching.toml"],
             2,
-            "16x16 grid is not the spec's domain",
+            "branching.toml does not fit this spec",
         ),
     ],
 )

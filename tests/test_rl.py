@@ -9,10 +9,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gridtasks import grid_of
 
 import sadsl
-from sadsl.rl import build_product, load_task, solve_product
-from sadsl.rl.evaluate import (
+from sadsl import load_task
+from sadsl.experiments.run import checkpoints, train
+from sadsl.rl import build_product, solve_product
+from sadsl.rl.envs.gridworld import GridWorld, parse_ascii_map
+from sadsl.rl.learners.evaluate import (
     TIE_POOL,
     eval_tables,
     exact_acceptance,
@@ -21,10 +25,8 @@ from sadsl.rl.evaluate import (
     sampled_acceptance,
     wilson,
 )
-from sadsl.rl.gridworld import GridWorld, parse_ascii_map
-from sadsl.rl.qlearning import kernel_inputs, make_engine
+from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
 from sadsl.rl.rewards import reward_tables
-from sadsl.rl.train import checkpoints, train
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
@@ -71,7 +73,7 @@ def table_outcomes(g: GridWorld, pos: tuple[int, int], action: int) -> dict[tupl
 
 @pytest.mark.parametrize("name", TASKS)
 def test_grid_dynamics_match_the_written_rules(name: str) -> None:
-    g = load_task(SPECS / f"{name}.toml").grid
+    g = grid_of(load_task(SPECS / f"{name}.toml"))
     for cell in range(g.n_cells):
         pos = g.pos(cell)
         if pos in g.walls:
@@ -100,7 +102,7 @@ def test_ascii_map_orientation() -> None:
     assert walls == {(2, 2)}  # first line is the northernmost row (x = 2)
     assert start == (0, 0)
     t = load_task(SPECS / "branching.toml")
-    walls_b = set(t.grid.walls)
+    walls_b = set(grid_of(t).walls)
     assert all((x, 13) in walls_b for x in range(2, 16))
     assert (0, 13) not in walls_b and (1, 13) not in walls_b
     assert all((x, y) in walls_b for x in range(4, 11) for y in range(4, 11))
@@ -112,26 +114,28 @@ def test_product_reads_guards_on_the_next_state(name: str) -> None:
     task = load_task(SPECS / f"{name}.toml")
     p = build_product(task)
     c = p.compiled
-    g = task.grid
+    g = grid_of(task)
     # Reset reads the first observation (D6.2).
-    assert p.start_q == c.step(c.initial, {"x": g.start[0], "y": g.start[1]})
+    q0 = c.step(c.initial, {"x": g.start[0], "y": g.start[1]})
+    assert p.starts.tolist() == [q0 * g.n_cells + g.cell(g.start)]
+    assert p.start_probs.tolist() == [1.0]
     for q in range(c.n_locations):
         for cell in range(g.n_cells):
             x, y = g.pos(cell)
             assert p.delta[q, cell] == c.step(q, {"x": x, "y": y})
     # next_state composes the grid move with delta on the *next* cell (D6.1), everywhere.
     for s in range(p.n_states):
-        q, cell = divmod(s, p.n_cells)
+        q, cell = divmod(s, g.n_cells)
         for a in range(9):
             for k in range(3):
                 cell2 = int(g.succ[cell, a, k])
-                assert p.next_state[s, a, k] == p.delta[q, cell2] * p.n_cells + cell2
+                assert p.next_state[s, a, k] == p.delta[q, cell2] * g.n_cells + cell2
 
 
 def brute_p_star(task: sadsl.rl.Task, horizon: int) -> float:
     """Finite-horizon DP written directly over (t, cell, q) with the brute-force model."""
     c = sadsl.compile_spec(task.spec)
-    g = task.grid
+    g = grid_of(task)
 
     @functools.cache
     def value(t: int, pos: tuple[int, int], q: int) -> float:
@@ -196,14 +200,14 @@ def test_value_iteration_matches_brute_force(name: str, horizon: int) -> None:
     )
 
 
-def brute_policy_value(product: sadsl.rl.Product, policy: np.ndarray) -> float:
+def brute_policy_value(product: sadsl.rl.Product, grid: GridWorld, policy: np.ndarray) -> float:
     """P(accept) of a stationary policy by DP over (t, s) with the brute-force grid model."""
-    g = product.grid
+    g = grid
     horizon = product.horizon
 
     @functools.cache
     def value(t: int, s: int) -> float:
-        q, cell = divmod(s, product.n_cells)
+        q, cell = divmod(s, g.n_cells)
         if q == product.accepting:
             return 1.0
         if t == horizon:
@@ -212,22 +216,23 @@ def brute_policy_value(product: sadsl.rl.Product, policy: np.ndarray) -> float:
         pos = g.pos(cell)
         for nxt, pr in brute_outcomes(g.size, set(g.walls), g.slip, pos, int(policy[s])).items():
             c2 = g.cell(nxt)
-            v += pr * value(t + 1, int(product.delta[q, c2]) * product.n_cells + c2)
+            v += pr * value(t + 1, int(product.delta[q, c2]) * g.n_cells + c2)
         return v
 
-    return value(0, product.start_state)
+    return value(0, int(product.starts[0]))
 
 
 @pytest.mark.parametrize("name", ["reach", "recurrence", "branching"])
 def test_exact_evaluation_matches_brute_force(name: str) -> None:
-    product = build_product(load_task(SPECS / f"{name}.toml"))
+    task = load_task(SPECS / f"{name}.toml")
+    product = build_product(task)
     tables = eval_tables(product)
     rng = np.random.default_rng(1)
     for _ in range(3):
         policy = rng.integers(0, 9, product.n_states)
         pool = rng.random(TIE_POOL)
-        got = exact_acceptance(tables, policy_q(policy), pool)
-        assert got == pytest.approx(brute_policy_value(product, policy), abs=1e-12)
+        got = exact_acceptance(tables, policy_q(policy, 9), pool)
+        assert got == pytest.approx(brute_policy_value(product, grid_of(task), policy), abs=1e-12)
 
 
 def test_exact_evaluation_agrees_with_sampling() -> None:
@@ -242,7 +247,7 @@ def test_exact_evaluation_agrees_with_sampling() -> None:
         n = 20_000
         hits = sampled_acceptance(tables, q, pool, rng.random((n, product.horizon)))
         policy = greedy_policy(q, pool)
-        assert exact == pytest.approx(brute_policy_value(product, policy), abs=1e-12)
+        assert exact == pytest.approx(brute_policy_value(product, grid_of(task), policy), abs=1e-12)
         lo, hi = wilson(hits, n, z=3.29)  # 99.9 %: a false alarm once in a thousand runs
         assert lo <= exact <= hi, (exact, hits / n)
 
@@ -317,8 +322,8 @@ def test_engines_are_bit_identical_with_bootstrapped_timeouts() -> None:
 
 
 def test_bootstrapped_timeout_needs_timeless_states() -> None:
+    from sadsl.api import parse_task
     from sadsl.errors import TaskError
-    from sadsl.rl.tasks import parse_task
 
     text = (SPECS / "reach.toml").read_text().replace("[train]", '[train]\ntimeout = "bootstrap"')
     with pytest.raises(TaskError, match="needs time_in_state = false"):
@@ -347,8 +352,8 @@ def test_reward_tables_follow_semantics_d42() -> None:
     p = build_product(task)
     cfg = task.train
     rw = reward_tables(p, "symbolic", cfg)
-    n = p.n_cells
-    g = task.grid
+    n = p.n_env_states
+    g = grid_of(task)
     q = p.compiled.location_index
 
     def s(pos: tuple[int, int], loc: str) -> int:
@@ -370,7 +375,7 @@ def test_reward_tables_follow_semantics_d42_bounded_reach() -> None:
     task = load_task(SPECS / "reach.toml")
     p = build_product(task)
     rw = reward_tables(p, "symbolic", task.train)
-    n, g, loc = p.n_cells, task.grid, p.compiled.location_index
+    n, g, loc = p.n_env_states, grid_of(task), p.compiled.location_index
 
     def s(pos: tuple[int, int], name: str) -> int:
         return loc(name) * n + g.cell(pos)
@@ -392,11 +397,11 @@ def test_exact_evaluation_with_time_in_the_state() -> None:
     pool = rng.random(TIE_POOL)
     exact = exact_acceptance(tables, q, pool, True)
     policy = greedy_policy(q, pool).reshape(product.horizon, product.n_states)
-    g = product.grid
+    g = grid_of(task)
 
     @functools.cache
     def value(t: int, s: int) -> float:
-        loc, cell = divmod(s, product.n_cells)
+        loc, cell = divmod(s, g.n_cells)
         if loc == product.accepting:
             return 1.0
         if t == product.horizon:
@@ -405,10 +410,10 @@ def test_exact_evaluation_with_time_in_the_state() -> None:
         total = 0.0
         for nxt, pr in out.items():
             c2 = g.cell(nxt)
-            total += pr * value(t + 1, int(product.delta[loc, c2]) * product.n_cells + c2)
+            total += pr * value(t + 1, int(product.delta[loc, c2]) * g.n_cells + c2)
         return total
 
-    assert exact == pytest.approx(value(0, product.start_state), abs=1e-12)
+    assert exact == pytest.approx(value(0, int(product.starts[0])), abs=1e-12)
     n = 20_000
     hits = sampled_acceptance(tables, q, pool, rng.random((n, product.horizon)), True)
     lo, hi = wilson(hits, n, z=3.29)
@@ -430,7 +435,7 @@ def test_kernel_inputs_schedules() -> None:
 def test_failure_potential_option() -> None:
     task = load_task(SPECS / "sequential.toml")
     p = build_product(task)
-    s0 = p.start_state
+    s0 = int(p.starts[0])
     zero = reward_tables(p, "symbolic", task.train)
     rej = reward_tables(p, "symbolic", dataclasses.replace(task.train, failure_potential="reject"))
     assert zero.reward(s0, s0, False, True) == 84  # time-out: Phi(s) - 0

@@ -5,10 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from gridtasks import grid_of
 
+from sadsl import load_task
+from sadsl.api import parse_task
 from sadsl.errors import TaskError
-from sadsl.rl import build_product, load_task
-from sadsl.rl.tasks import parse_task
+from sadsl.rl import build_product
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
@@ -54,10 +56,11 @@ def test_paper_task_parameters() -> None:
     }
     for name, (size, start, horizon, d_max, episodes, every, lr) in expect.items():
         t = load_task(SPECS / f"{name}.toml")
-        assert (t.grid.size, t.grid.start, t.horizon) == (size, start, horizon)
+        g = grid_of(t)
+        assert (g.size, g.start, t.horizon) == (size, start, horizon)
         assert (t.train.d_max, t.train.episodes, t.train.eval_every) == (d_max, episodes, every)
         assert t.train.learning_rate.kind == lr
-        assert t.grid.slip == 0.1
+        assert g.slip == 0.1
 
 
 def test_good_text_parses() -> None:
@@ -78,7 +81,7 @@ def test_good_text_parses() -> None:
         (("episodes = 10", 'episodes = 10\nmethods = ["magic"]'), "T005", "unknown method"),
         (("horizon = 250", "horizon = 250\nwalls = [[30, 1]]"), "T005", "outside the 25x25 grid"),
         (('spec = "sequential.sa"', 'spec = "nope.sa"'), "T006", "does not exist"),
-        (('spec = "sequential.sa"', 'spec = "examples/thermostat.sa"'), "T008", "not provided"),
+        (('spec = "sequential.sa"', 'spec = "examples/thermostat.sa"'), "T008", "not a label"),
         (("start = [10, 10]", "start = [30, 10]"), "T009", "outside"),
         (("horizon = 250", "horizon = 250\nwalls = [[10, 10]]"), "T009", "inside a wall"),
         (("size = [25, 25]", "size = [26, 25]"), "T010", "outside the spec's domain"),

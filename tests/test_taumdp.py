@@ -14,12 +14,16 @@ from typing import Any
 
 import numpy as np
 import pytest
+from gridtasks import grid_of
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import trace_holds
 
 import sadsl
+from sadsl import load_task
+from sadsl.api import parse_task
 from sadsl.errors import NotApplicableError
+from sadsl.experiments.run import CURVE_COLUMNS, RunRecord, checkpoints, train
 from sadsl.ir import (
     Always,
     And,
@@ -38,29 +42,51 @@ from sadsl.ir import (
 )
 from sadsl.logic.alphabet import make_alphabet
 from sadsl.logic.residual import Residuals
-from sadsl.regions import Region, Space, contains, enumerate_points, region_of
-from sadsl.rl import build_product, load_task, solve_product
-from sadsl.rl.evaluate import TIE_POOL, eval_tables, policy_q
-from sadsl.rl.evaluate import exact_acceptance as product_exact
-from sadsl.rl.robustness import (
+from sadsl.logic.robustness import (
     horizon,
     robustness,
     robustness_bounds,
     robustness_signal,
     spec_regions,
 )
-from sadsl.rl.tasks import Task, parse_task
-from sadsl.rl.taumdp import (
+from sadsl.logic.tau import tau_shape as _tau_shape
+from sadsl.regions import Region, Space, contains, enumerate_points, region_of
+from sadsl.rl import build_product, solve_product
+from sadsl.rl.learners.evaluate import TIE_POOL, eval_tables, policy_q
+from sadsl.rl.learners.evaluate import exact_acceptance as product_exact
+from sadsl.rl.learners.taumdp import (
     CLIP,
     build_taumdp,
     exact_acceptance,
-    greedy,
     reachable_histories,
     sampled_acceptance,
-    tau_shape,
-    train_taumdp,
 )
-from sadsl.rl.train import CURVE_COLUMNS, checkpoints, train
+from sadsl.rl.learners.taumdp import greedy as _greedy
+from sadsl.rl.learners.taumdp import learner as tau_learner
+from sadsl.rl.tasks import Task
+
+
+def tau_shape(task: Task) -> Any:
+    return _tau_shape(task.spec, task.name)
+
+
+def greedy(q: dict[int, list[float]], key: int, pool: Any) -> int:
+    return _greedy(q, key, pool, 9)
+
+
+def train_taumdp(
+    task: Task, seed: int, *, episodes: int | None = None, max_states: int | None = None
+) -> RunRecord:
+    """One tau-MDP run, optionally with a smaller enumeration limit."""
+    if max_states is None:
+        return train(task, "taumdp", seed, episodes=episodes)
+    saved = tau_learner.STATE_LIMIT
+    tau_learner.STATE_LIMIT = max_states
+    try:
+        return train(task, "taumdp", seed, episodes=episodes)
+    finally:
+        tau_learner.STATE_LIMIT = saved
+
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
@@ -344,7 +370,7 @@ def test_shapes_of_the_paper_tasks() -> None:
 
 def brute_histories(task: Task, tau: int, steps: int) -> list[set[tuple[int | None, ...]]]:
     """Tuples of the last tau cells (None-padded) reachable at each t, by plain sets."""
-    g = task.grid
+    g = grid_of(task)
     start = (None,) * (tau - 1) + (g.cell(g.start),)
     out = [{start}]
     for _ in range(steps):
@@ -382,7 +408,7 @@ def test_recurrence_state_count_and_walks() -> None:
     assert counts[:7] == [1, 9, 64, 441, 3025, 20736, 142129] and set(counts[7:]) == {217156}
     assert sum(counts[:-1]) == 1_903_653
     assert len(set(np.concatenate(hist).tolist())) == 220_696
-    g = task.grid
+    g = grid_of(task)
     adj = np.zeros((g.n_cells, g.n_cells), dtype=np.int64)
     for c in range(g.n_cells):
         adj[c, np.unique(g.succ[c])] = 1
@@ -396,7 +422,7 @@ def test_shorter_windows_match_brute_force(tmp_path: Path) -> None:
     hist = reachable_histories(mdp)
     assert hist is not None and mdp.tau == 3
     brute = brute_histories(task, 3, mdp.steps)
-    none = mdp.product.n_cells
+    none = mdp.product.n_env_states
     for h, b in zip(hist, brute, strict=True):
         got = {tuple(None if c == none else c for c in mdp.cells(int(code))) for code in h}
         assert got == b
@@ -421,8 +447,9 @@ def test_rewards_are_finite_at_beta_50(name: str) -> None:
 
 
 def test_reward_values_by_hand() -> None:
-    mdp = build_taumdp(load_task(SPECS / "reach.toml"))
-    g = mdp.product.grid
+    task = load_task(SPECS / "reach.toml")
+    mdp = build_taumdp(task)
+    g = grid_of(task)
     cells = np.array([[g.cell((5, 5))], [g.cell((4, 4))], [g.cell((3, 5))]])
     # rho = 1, 0, -1  ->  e^0, e^-50, e^-100 (the paper's e^(50 rho) times e^-50)
     assert mdp.rewards(cells).tolist() == [1.0, math.exp(-50), math.exp(-100)]
@@ -440,7 +467,7 @@ def test_clipping_keeps_huge_betas_finite(tmp_path: Path) -> None:
 def brute_acceptance(task: Task, mdp: Any, q: dict[int, list[float]], pool: Any) -> float:
     """Sum over every outcome sequence of its probability times [the whole trace satisfies
     phi] (Boolean semantics, no automaton): valid because the horizon covers hrz(phi)."""
-    g = task.grid
+    g = grid_of(task)
     body = task.spec.body
     assert isinstance(body, Formula)
     names, regions = mdp.names, mdp.regions
@@ -457,7 +484,7 @@ def brute_acceptance(task: Task, mdp: Any, q: dict[int, list[float]], pool: Any)
                              p * g.probs[a, k])  # fmt: skip
         return total
 
-    return rec(0, mdp.start_code, [g.start], 1.0)
+    return rec(0, mdp.start_codes[0], [g.start], 1.0)
 
 
 @pytest.mark.parametrize(
@@ -493,23 +520,23 @@ def test_reach_exact_matches_the_product_evaluator() -> None:
     rng = np.random.default_rng(3)
     pool = rng.random(TIE_POOL)
     n, h = product.n_states, product.horizon
-    policy = rng.integers(0, 9, (h, product.n_cells))
+    policy = rng.integers(0, 9, (h, product.n_env_states))
     policy[:, :] = np.where(rng.random(policy.shape) < 0.6, 1, policy)  # mostly NE
     q = {t * mdp.width + c: np.eye(9)[policy[t, c]].tolist() for t in range(h) for c in range(36)}
-    flat = np.array([policy[t, s % product.n_cells] for t in range(h) for s in range(n)])
-    theirs = product_exact(eval_tables(product), policy_q(flat), pool, True)
+    flat = np.array([policy[t, s % product.n_env_states] for t in range(h) for s in range(n)])
+    theirs = product_exact(eval_tables(product), policy_q(flat, 9), pool, True)
     assert exact_acceptance(mdp, q, pool) == pytest.approx(theirs, abs=1e-12)
     u = rng.random((20_000, h))
     p = sampled_acceptance(mdp, q, pool, u) / len(u)
     assert abs(p - theirs) < 4 * math.sqrt(theirs * (1 - theirs) / len(u)) + 1e-9
 
 
-def solve_tau_objective(mdp: Any) -> tuple[dict[int, list[float]], float]:
+def solve_tau_objective(task: Task, mdp: Any) -> tuple[dict[int, list[float]], float]:
     """Backward induction of the tau-MDP objective itself (expected sum of window rewards)
     over the enumerated (t, history) states: its optimal Q table and value."""
     hist = reachable_histories(mdp)
     assert hist is not None
-    g = mdp.product.grid
+    g = grid_of(task)
     paid = np.array(sorted(set(np.concatenate(hist[mdp.tau - 1 :]).tolist())))
     rew = mdp.rewards(mdp.decode(paid))
     v = np.zeros(hist[-1].size)
@@ -546,8 +573,9 @@ def test_the_tau_objective_is_aligned_with_acceptance(
 ) -> None:
     """The optimal policy of the tau-MDP objective (beta = 50, windows as paid) attains p*:
     the reward windows, the rescaling and the history coding lose nothing."""
-    mdp = build_taumdp(_variant(tmp_path, name, old, new))
-    q, value = solve_tau_objective(mdp)
+    task = _variant(tmp_path, name, old, new)
+    mdp = build_taumdp(task)
+    q, value = solve_tau_objective(task, mdp)
     assert math.isfinite(value)
     pool = np.random.default_rng(0).random(TIE_POOL)
     assert exact_acceptance(mdp, q, pool) == pytest.approx(p_star, abs=5e-7)

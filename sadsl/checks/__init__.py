@@ -39,13 +39,27 @@ class Analysis:
         return not self.errors
 
 
+_RECENT: list[tuple[Spec, object, Analysis]] = []  # the last analyses, by identity
+_KEEP = 4
+
+
 def analyse(
     spec: Spec,
     translate: Callable[[Formula, Space, dict[str, Region]], Automaton] | None = None,
 ) -> Analysis:
-    """Check ``spec`` completely; see the module docstring."""
+    """Check ``spec`` completely; see the module docstring.
+
+    The IR is immutable, so the analysis of the very same spec object is reused: loading
+    a spec and then compiling it checks it once.
+    """
+    for seen, how, result in _RECENT:
+        if seen is spec and how is translate:
+            return result
     with paused_gc():
-        return _analyse(spec, translate)
+        result = _analyse(spec, translate)
+    _RECENT.insert(0, (spec, translate, result))
+    del _RECENT[_KEEP:]
+    return result
 
 
 def _analyse(

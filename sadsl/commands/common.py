@@ -44,13 +44,16 @@ def read_spec_text(path: str) -> str:
 
 
 def task_path(name_or_path: str) -> Path:
-    """A task file: a path, or the name of a bundled task (reach, recurrence, ...)."""
-    from ..paths import find_task
+    """A task file: a path, or the name of a bundled task (reach, recurrence, ...); a name
+    that is neither is a usage error."""
+    from ..errors import TaskError
+    from ..rl.tasks import find_task
 
     try:
         return find_task(name_or_path)
-    except FileNotFoundError as exc:
-        raise UsageError(f"sadsl: {exc}") from None
+    except TaskError as exc:
+        d = exc.diagnostics[0]
+        raise UsageError(f"sadsl: {d.message} ({d.hint})") from None
 
 
 def load_spec(path: str, *, check: bool = True) -> Spec:

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from .common import EXIT_OK, UsageError, err
+from .common import EXIT_OK, UsageError, err, task_path
 
 __all__ = ["add_parser", "run"]
 
@@ -20,7 +20,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="TASK",
         help="task files or names (reach, recurrence, sequential, branching)",
     )
-    p.add_argument("--methods", help="comma-separated subset of sparse,symbolic,lavaei,taumdp")
+    from ..rl.methods import method_names
+
+    p.add_argument("--methods", help="comma-separated subset of " + ",".join(method_names()))
     p.add_argument("--seeds", help="comma-separated seeds (default: each task's five seeds)")
     p.add_argument(
         "--episodes-scale",
@@ -61,8 +63,8 @@ def run(args: argparse.Namespace) -> int:
     import os
 
     from ..experiments.progress import Progress
-    from ..paths import PAPER_TASKS
-    from ..rl.experiment import load_plan, plan_jobs, run_sweep
+    from ..experiments.sweep import load_plan, plan_jobs, run_sweep
+    from ..rl.tasks import PAPER_TASKS
 
     if args.quick and args.episodes_scale != 1.0:
         raise UsageError("sadsl: --quick is --episodes-scale 0.1; give one of them")
@@ -86,21 +88,18 @@ def run(args: argparse.Namespace) -> int:
     # Resuming without a new plan continues exactly the sweep recorded in OUT/sweep.json.
     fresh_plan = bool(args.tasks or methods or seeds or scale != 1.0)
     recorded = load_plan(out) if args.resume and not fresh_plan else None
-    try:
-        jobs = (
-            recorded
-            if recorded
-            else plan_jobs(
-                args.tasks or PAPER_TASKS,
-                methods=methods,
-                seeds=seeds,
-                episodes_scale=scale,
-                engine=args.engine,
-                out_dir=out,
-            )[0]
-        )
-    except FileNotFoundError as exc:
-        raise UsageError(f"sadsl: {exc}") from None
+    jobs = (
+        recorded
+        if recorded
+        else plan_jobs(
+            [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
+            methods=methods,
+            seeds=seeds,
+            episodes_scale=scale,
+            engine=args.engine,
+            out_dir=out,
+        )[0]
+    )
     if not jobs:
         raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
     n_jobs = args.jobs or os.cpu_count() or 1

@@ -22,7 +22,8 @@ def run(args: argparse.Namespace) -> int:
     import dataclasses
     import time
 
-    from ..rl import build_product, load_task, solve_product
+    from ..api import load_task
+    from ..rl import build_product, solve_product
 
     task = load_task(task_path(args.task))
     if args.horizon is not None:
@@ -42,9 +43,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
     else:
+        if not sol.first_actions:
+            first = "several start states"
+        elif sol.all_actions_tie:
+            first = "every first action is optimal"
+        else:
+            first = "optimal first actions: " + ", ".join(sol.first_action_names)
         print(
             f"{task.name}: p* = {sol.p_star:.6f} within {task.horizon} steps "
-            f"({product.n_states} product states, {seconds * 1000:.1f} ms); "
-            f"optimal first actions: {', '.join(sol.first_action_names)}"
+            f"({product.n_states} product states, {seconds * 1000:.1f} ms); {first}"
         )
     return EXIT_OK

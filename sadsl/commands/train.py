@@ -14,11 +14,13 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("train", help="train one tabular Q-learner on a task")
     p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
+    from ..rl.methods import method_names
+
     p.add_argument(
         "--method",
         default="symbolic",
-        choices=["sparse", "symbolic", "lavaei", "taumdp"],
-        help="the reward",
+        choices=method_names(),
+        help="the reward method (default: symbolic)",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--episodes", type=int, help="override the task's episode budget")
@@ -34,9 +36,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..api import load_task
     from ..experiments.progress import Progress
-    from ..rl import load_task
-    from ..rl.train import run_dir_name, train, write_run
+    from ..experiments.run import run_dir_name, train, write_run
 
     if args.episodes is not None and args.episodes < 1:
         raise UsageError("sadsl: --episodes must be positive")

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import SadslError, render_diagnostic
-from .common import EXIT_ERRORS, EXIT_OK, EXIT_TOOL, UsageError, err, load_spec
+from .common import EXIT_ERRORS, EXIT_OK, EXIT_TOOL, UsageError, err, load_spec, task_path
 
 if TYPE_CHECKING:
     from ..compile import CompiledSpec
@@ -122,18 +122,23 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _task_cells(path: str, compiled: CompiledSpec) -> tuple[list[tuple[int, int]], tuple[int, int]]:
-    """The task's walls and start, after checking that its grid is the spec's domain."""
-    from ..rl import load_task
+    """The cells of the task's environment that no episode can enter (walls) and its start,
+    as (row, column) values of the spec's two variables."""
+    from ..api import load_task
+    from ..rl.tasks import label_problems
 
-    grid = load_task(path).grid
-    domain = [(int(v.lo), int(v.hi)) for v in compiled.space.variables if v.kind == "int"]
-    if len(domain) == 2 and domain != [(0, grid.size[0] - 1), (0, grid.size[1] - 1)]:
-        (xl, xh), (yl, yh) = domain
+    task = load_task(task_path(path))
+    problems = label_problems(compiled, task.mdp)
+    if problems:
         raise UsageError(
-            f"sadsl viz: the task's {grid.size[0]}x{grid.size[1]} grid is not the spec's "
-            f"domain [{xl}, {xh}] x [{yl}, {yh}] (is {path} the task of this spec?)"
+            f"sadsl viz: {path} does not fit this spec: {problems[0][1]} ({problems[0][2]})"
         )
-    return sorted(grid.walls), grid.start
+    mdp = task.mdp
+    names = [v.name for v in compiled.space.variables]
+    points = mdp.labels[:, [mdp.label_names.index(n) for n in names]].astype(int)
+    walls = sorted({(int(a), int(b)) for a, b in points[~mdp.reachable].tolist()})
+    first = points[int(mdp.start_states[0])]
+    return walls, (int(first[0]), int(first[1]))
 
 
 def _automaton(args: argparse.Namespace, compiled: CompiledSpec) -> int:

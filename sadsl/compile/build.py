@@ -125,7 +125,7 @@ def _value(x: Any) -> float:
 
 def rebuild(data: Mapping[str, Any]) -> CompiledSpec:
     """Inverse of :meth:`CompiledSpec.to_dict`: re-parse the guards, keep the numbers."""
-    from ..api import parse
+    from ..syntax import parse
 
     if data.get("format") != FORMAT:
         raise ValueError(f"not a {FORMAT} document (format = {data.get('format')!r})")

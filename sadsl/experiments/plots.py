@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..render.figures import save_figure
+from ..rl.methods import methods
 from .report import Report, pooled
 
 if TYPE_CHECKING:
@@ -18,12 +19,6 @@ if TYPE_CHECKING:
 __all__ = ["COLORS", "plot_task", "save_figure"]  # save_figure: from sadsl.render.figures
 
 COLORS = {"symbolic": "#1f77b4", "sparse": "#7f7f7f", "lavaei": "#d62728", "taumdp": "#2ca02c"}
-LABELS = {
-    "symbolic": "symbolic (ours)",
-    "sparse": "sparse",
-    "lavaei": "Lavaei et al. 2020",
-    "taumdp": "tau-MDP (Aksaray et al. 2016)",
-}
 
 
 def plot_task(report: Report, task: str) -> Figure:
@@ -37,7 +32,7 @@ def plot_task(report: Report, task: str) -> Figure:
     for s in rows:
         p = pooled([r for r in report.runs if r.task == task and r.method == s.method])
         color = COLORS.get(s.method)
-        label = LABELS.get(s.method, s.method)
+        label = methods()[s.method].label if s.method in methods() else s.method
         ax_s.plot(p["episode"], p["sampled"], color=color, lw=1.2, label=label)
         ax_s.fill_between(
             p["episode"], p["wilson_lo"], p["wilson_hi"], color=color, alpha=0.2, lw=0

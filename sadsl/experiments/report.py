@@ -16,10 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..paths import PAPER_TASKS
-from ..rl.evaluate import wilson
-from ..rl.train import CURVE_COLUMNS
+from ..rl.learners import wilson
+from ..rl.methods import methods
+from ..rl.tasks import PAPER_TASKS
 from ..support.outputs import atomic_write_text
+from .run import CURVE_COLUMNS
 
 __all__ = ["MethodSummary", "Report", "build_report", "load_runs"]
 
@@ -167,7 +168,7 @@ def build_report(out_dir: str | Path) -> Report:
     groups: dict[tuple[str, str], list[Run]] = {}
     for r in runs:
         groups.setdefault((r.task, r.method), []).append(r)
-    order = {"symbolic": 0, "sparse": 1, "lavaei": 2, "taumdp": 3}
+    order = {name: m.rank for name, m in methods().items()}
     paper = {name: i for i, name in enumerate(PAPER_TASKS)}
     keys = sorted(groups, key=lambda k: (paper.get(k[0], 99), k[0], order.get(k[1], 9), k[1]))
     return Report(runs, [_summarise(t, m, groups[t, m]) for t, m in keys])

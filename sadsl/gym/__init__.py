@@ -20,14 +20,22 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess by th
         "sadsl.gym needs the optional dependency gymnasium: pip install 'sadsl[gym]'"
     ) from exc
 
-from .envs import TASK_IDS, GridWorldEnv, TaskEnv, TaskSpecWrapper, find_task, register_tasks
-from .shaping import REWARD_METHODS, Shaping
+from .envs import (
+    TASK_IDS,
+    FiniteMDPEnv,
+    GridWorldEnv,
+    TaskEnv,
+    TaskSpecWrapper,
+    find_task,
+    register_tasks,
+)
+from .shaping import Shaping, shaping_method_names
 from .valuation import ValuationError
 from .wrapper import SpecWrapper
 
 __all__ = [
-    "REWARD_METHODS",
     "TASK_IDS",
+    "FiniteMDPEnv",
     "GridWorldEnv",
     "Shaping",
     "SpecWrapper",
@@ -36,6 +44,7 @@ __all__ = [
     "ValuationError",
     "find_task",
     "register_tasks",
+    "shaping_method_names",
 ]
 
 del _gymnasium

@@ -1,10 +1,12 @@
-"""The paper's grid world as a Gymnasium env, and the four tasks as registered ids.
+"""Finite MDPs as Gymnasium envs, and the paper's four tasks as registered ids.
 
-:class:`GridWorldEnv` implements :class:`sadsl.rl.gridworld.GridWorld` (SEMANTICS.md 7.1):
-``Discrete(9)`` actions N, NE, E, SE, S, SW, W, NW, STAY; the observation is the cell index
-``x * size_y + y`` (``Discrete``) or ``(x, y)`` (``MultiDiscrete``); the slip outcome is
-drawn from the env's ``np_random`` against the same cumulative probabilities as the
-backend's learners.  The env has no reward of its own: the objective is a spec.
+:class:`FiniteMDPEnv` steps any :class:`sadsl.rl.envs.FiniteMDP`: ``Discrete(A)`` actions
+(named in ``action_names``); the observation is the state index (``observation="state"``,
+``Discrete``) or its integer labels (``"labels"``, ``MultiDiscrete`` over each label's
+range); outcomes and start states are drawn from the env's ``np_random`` against the
+same cumulative probabilities the backend's learners use; entering a terminal state of
+the MDP terminates.  The env has no reward of its own: the objective is a spec.
+:class:`GridWorldEnv` is the paper's grid world with its ASCII map as ``"ansi"`` render.
 
 ``import sadsl.gym`` registers ``sadsl/Reach-v0``, ``sadsl/Recurrence-v0``,
 ``sadsl/Sequential-v0`` and ``sadsl/Branching-v0`` (specs/*.toml) with the task's horizon
@@ -19,8 +21,6 @@ a failed termination for the potential (SEMANTICS.md 5.3), also when
 from __future__ import annotations
 
 import functools
-import tomllib
-from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
@@ -30,15 +30,16 @@ from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 from numpy.typing import NDArray
 
-from ..compile import CompiledSpec, compile_spec
+from ..api import load_task
 from ..errors import TaskError
-from ..rl.gridworld import ACTION_NAMES, GridWorld
-from ..rl.tasks import Task, load_task
-from .shaping import REWARD_METHODS
+from ..rl.envs import FiniteMDP, GridWorld
+from ..rl.tasks import Task, find_task
+from .shaping import shaping_method_names
 from .wrapper import SpecWrapper
 
 __all__ = [
     "TASK_IDS",
+    "FiniteMDPEnv",
     "GridWorldEnv",
     "TaskEnv",
     "TaskSpecWrapper",
@@ -46,8 +47,8 @@ __all__ = [
     "register_tasks",
 ]
 
-GridObs = np.int64 | NDArray[np.int64]
-Observation = Literal["cell", "xy"]
+StateObs = np.int64 | NDArray[np.int64]
+Observation = Literal["state", "labels"]
 
 #: task name -> Gymnasium id
 TASK_IDS: dict[str, str] = {
@@ -68,125 +69,129 @@ _OBJECTIVE_KEYS = (
 )
 
 
-class GridWorldEnv(gym.Env[GridObs, np.int64]):
-    """A :class:`GridWorld` as a Gymnasium env (observation ``"cell"`` or ``"xy"``)."""
+class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
+    """A :class:`FiniteMDP` as a Gymnasium env (see the module docstring)."""
 
     metadata: dict[str, Any] = {"render_modes": ["ansi"], "render_fps": 4}  # noqa: RUF012
 
     def __init__(
         self,
-        grid: GridWorld,
+        mdp: FiniteMDP,
         *,
-        observation: Observation = "cell",
+        observation: Observation = "state",
         render_mode: str | None = None,
     ) -> None:
-        if observation not in ("cell", "xy"):
-            raise ValueError(f"observation must be 'cell' or 'xy', got {observation!r}")
+        if observation not in ("state", "labels"):
+            raise ValueError(f"observation must be 'state' or 'labels', got {observation!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'ansi', got {render_mode!r}")
-        self.grid = grid
+        self.mdp = mdp
         self.observation_mode: Observation = observation
         self.render_mode = render_mode
-        self.action_space = spaces.Discrete(len(ACTION_NAMES))
-        if observation == "cell":
-            self.observation_space = spaces.Discrete(grid.n_cells)
+        self.action_space = spaces.Discrete(mdp.n_actions)
+        if observation == "state":
+            self.observation_space = spaces.Discrete(mdp.n_states)
         else:
-            self.observation_space = spaces.MultiDiscrete(np.array(grid.size, dtype=np.int64))
-        self._succ = grid.succ.tolist()  # [cell][action][k]
-        self._cum = np.cumsum(grid.probs, axis=1).tolist()  # [action][k]
-        self._start = grid.cell(grid.start)
-        self.cell = self._start
+            ints = [i for i, k in enumerate(mdp.label_kinds) if k == "int"]
+            if not ints:
+                raise ValueError(f"{mdp.name} has no integer labels to observe")
+            table = mdp.labels[:, ints].astype(np.int64)
+            self._label_cols = ints
+            self._label_lo = table.min(axis=0)
+            self.observation_space = spaces.MultiDiscrete(
+                table.max(axis=0) - self._label_lo + 1, start=self._label_lo
+            )
+        self._succ = mdp.successors.tolist()  # [s][a][k]
+        self._cum = mdp.cumulative.tolist()  # [s][a][k]
+        self._terminal = mdp.terminal.tolist()
+        self._starts = mdp.start_states.tolist()
+        self._start_cum = np.cumsum(mdp.start[mdp.start_states]).tolist()
+        self.state = self._starts[0]
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[GridObs, dict[str, Any]]:
+    ) -> tuple[StateObs, dict[str, Any]]:
         super().reset(seed=seed)
-        self.cell = self._start
+        if len(self._starts) == 1:
+            self.state = self._starts[0]
+        else:
+            self.state = self._starts[_pick(self._start_cum, float(self.np_random.random()))]
         return self._obs(), {}
 
-    def step(self, action: np.int64 | int) -> tuple[GridObs, float, bool, bool, dict[str, Any]]:
+    def step(self, action: np.int64 | int) -> tuple[StateObs, float, bool, bool, dict[str, Any]]:
         if not self.action_space.contains(action):
             raise ValueError(f"action {action!r} is not in {self.action_space}")
-        a = int(action)
-        u = float(self.np_random.random())
-        cum = self._cum[a]
-        k = 0 if u < cum[0] else (1 if u < cum[1] else 2)
-        self.cell = self._succ[self.cell][a][k]
-        return self._obs(), 0.0, False, False, {}
+        cum = self._cum[self.state][int(action)]
+        k = _pick(cum, float(self.np_random.random()))
+        self.state = self._succ[self.state][int(action)][k]
+        return self._obs(), 0.0, bool(self._terminal[self.state]), False, {}
 
     def render(self) -> str | None:
         if self.render_mode != "ansi":
             return None
-        return self.grid.render({self.grid.pos(self.cell): "@"}) + "\n"
+        if self.mdp.renderer is not None:
+            return self.mdp.renderer.ansi(self.state) + "\n"
+        values = ", ".join(f"{k} = {v}" for k, v in self.mdp.valuation(self.state).items())
+        return f"{self.mdp.name}: state {self.state} ({values})\n"
 
-    def valuation(self, obs: GridObs) -> dict[str, int]:
-        """The grid's valuation ``{"x": row, "y": column}`` of an observation."""
-        if self.observation_mode == "cell":
-            x, y = self.grid.pos(int(obs))
-            return {"x": x, "y": y}
-        xy = np.asarray(obs)
-        return {"x": int(xy[0]), "y": int(xy[1])}
+    def valuation(self, obs: StateObs) -> dict[str, int | float]:
+        """The labels ``v(s)`` of an observation."""
+        if self.observation_mode == "state":
+            return self.mdp.valuation(int(obs))
+        names = [self.mdp.label_names[i] for i in self._label_cols]
+        return {n: int(v) for n, v in zip(names, np.asarray(obs), strict=True)}
 
-    def _obs(self) -> GridObs:
-        if self.observation_mode == "cell":
-            return np.int64(self.cell)
-        return np.array(self.grid.pos(self.cell), dtype=np.int64)
+    def _obs(self) -> StateObs:
+        if self.observation_mode == "state":
+            return np.int64(self.state)
+        row = self.mdp.labels[self.state, self._label_cols]
+        return row.astype(np.int64)
+
+
+def _pick(cum: list[float], u: float) -> int:
+    """Inverse-CDF sampling: the first k with ``u < cum[k]`` (the last one otherwise)."""
+    k = 0
+    while k < len(cum) - 1 and u >= cum[k]:
+        k += 1
+    return k
+
+
+class GridWorldEnv(FiniteMDPEnv):
+    """The paper's grid world as a Gymnasium env (``grid.to_mdp()``)."""
+
+    def __init__(
+        self,
+        grid: GridWorld,
+        *,
+        observation: Observation = "state",
+        render_mode: str | None = None,
+    ) -> None:
+        self.grid = grid
+        super().__init__(grid.to_mdp(), observation=observation, render_mode=render_mode)
 
 
 # -- the paper's tasks ----------------------------------------------------------------------
 
 
-def _task_dirs() -> list[Path]:
-    """Where task files live: packaged ``sadsl/specs`` (a wheel), then the source tree."""
-    out = []
-    packaged = resources.files("sadsl").joinpath("specs")
-    if packaged.is_dir():
-        out.append(Path(str(packaged)))
-    source_tree = Path(__file__).resolve().parents[2] / "specs"
-    if source_tree.is_dir():
-        out.append(source_tree)
-    return out
-
-
-def find_task(task: str | Path) -> Path:
-    """The task file of a name (``"reach"``) or a path to a ``.toml`` file."""
-    p = Path(task)
-    if p.suffix == ".toml" or p.parent != Path("."):
-        if p.is_file():
-            return p
-        raise TaskError.single("T001", f"task file {p} does not exist")
-    for d in _task_dirs():
-        candidate = d / f"{task}.toml"
-        if candidate.is_file():
-            return candidate
-    where = ", ".join(str(d) for d in _task_dirs()) or "no specs directory found"
-    raise TaskError.single(
-        "T001",
-        f"cannot find the task {str(task)!r} (searched {where})",
-        None,
-        f"pass task='path/to/{task}.toml'; the built-in tasks are {', '.join(TASK_IDS)}",
-    )
-
-
 @functools.cache
-def _load(path: str) -> tuple[Task, CompiledSpec]:
-    task = load_task(path)
-    return task, compile_spec(task.spec)
+def _load(path: str, slip: float | None = None) -> Task:
+    return load_task(path, {} if slip is None else {"env.slip": slip})
 
 
-class TaskEnv(GridWorldEnv):
-    """The grid world of a task file, carrying the task's objective for :class:`TaskSpecWrapper`.
+class TaskEnv(FiniteMDPEnv):
+    """The finite MDP of a task file, carrying the task's objective for
+    :class:`TaskSpecWrapper`.
 
     ``task``: a built-in name (``"sequential"``) or a path to a task ``.toml``.  ``reward``
     and the other objective keywords override the task's ``[train]`` settings; ``slip``
-    overrides the grid's slip.
+    overrides a grid world's slip.
     """
 
     def __init__(
         self,
         task: str | Path,
         *,
-        observation: Observation = "cell",
+        observation: Observation = "state",
         render_mode: str | None = None,
         slip: float | None = None,
         reward: str = "symbolic",
@@ -199,15 +204,13 @@ class TaskEnv(GridWorldEnv):
                 f"unknown keyword(s) {', '.join(unknown)} for TaskEnv; the objective keywords "
                 f"are reward, flatten, {', '.join(_OBJECTIVE_KEYS)}"
             )
-        if reward not in REWARD_METHODS:
-            raise ValueError(f"unknown reward {reward!r}: use one of {', '.join(REWARD_METHODS)}")
-        loaded, compiled = _load(str(find_task(task)))
-        grid = loaded.grid
-        if slip is not None:
-            grid = GridWorld(grid.size, grid.start, float(slip), grid.walls)
-        super().__init__(grid, observation=observation, render_mode=render_mode)
+        names = shaping_method_names()
+        if reward not in names:
+            raise ValueError(f"unknown reward {reward!r}: use one of {', '.join(names)}")
+        loaded = _load(str(find_task(task)), slip)
+        super().__init__(loaded.mdp, observation=observation, render_mode=render_mode)
         self.task = loaded
-        self.compiled = compiled
+        self.compiled = loaded.compiled
         train = loaded.train
         self.objective: dict[str, Any] = {
             "reward": reward,
@@ -227,7 +230,7 @@ class TaskSpecWrapper(SpecWrapper):
             raise TypeError(f"TaskSpecWrapper wraps a TaskEnv, got {base}")
         names = base.compiled.variables
 
-        def valuation(obs: GridObs) -> dict[str, int]:
+        def valuation(obs: StateObs) -> dict[str, int | float]:
             v = base.valuation(obs)
             return {n: v[n] for n in names}
 
@@ -236,12 +239,9 @@ class TaskSpecWrapper(SpecWrapper):
 
 def _horizon(name: str) -> int | None:
     try:
-        path = find_task(name)
+        return _load(str(find_task(name))).horizon
     except TaskError:
         return None
-    with path.open("rb") as f:
-        horizon = tomllib.load(f).get("env", {}).get("horizon")
-    return horizon if isinstance(horizon, int) else None
 
 
 def register_tasks() -> None:

@@ -1,28 +1,23 @@
 """The reward of one product transition for any environment (SEMANTICS.md D4.1-D4.3, 5.3).
 
-The formula and the terminal rules are those of the grid backend
-(:mod:`sadsl.rl.rewards`), with the potential evaluated on the observed valuation instead
-of read from a product table::
+The potentials come from the method registry (:mod:`sadsl.rl.methods`) and the formula
+is :func:`sadsl.rl.methods.shaped_reward`, exactly as in the tabular backend, with the
+potential evaluated on the observed valuation instead of read from a product table::
 
     r = R + c * (P(s, q) - gamma * P'),    P' = P(s', q')  on a non-terminal step,
                                            P' = P_acc      in acceptance,
                                            P' = P_fail     on any other termination
                                                            (time-out, rejection, the env's own)
 
-* ``sparse``:   P = 0 (paper eq. sparse-reward: only ``R = d_max`` on entering acceptance).
-* ``symbolic``: P = Phi(s, q) (paper eq. true-potential), P_acc = Phi(q_F) = 0.
-* ``lavaei``:   P = -Phi_kappa(q) (paper eq. lavaei-pot, orientation flipped), P_acc = -1.
-
-``P_fail`` is 0 (``failure_potential="zero"``, SEMANTICS.md 5.3) or the largest potential
-(``"reject"``: Phi_rej, or the Lavaei dead value).  The defaults are those of
-:class:`sadsl.rl.TrainConfig`.
+``P_fail`` is 0 (``failure_potential="zero"``, SEMANTICS.md 5.3) or the method's largest
+potential (``"reject"``).  The defaults are those of :class:`sadsl.rl.TrainConfig`.
 
 >>> import sadsl
 >>> c = sadsl.compile_spec(sadsl.parse(
 ...     "var x : int [0, 4]\\n"
 ...     "automaton {\\n initial q0\\n accepting qF\\n q0 -> qF on x >= 4\\n"
 ...     " q0 -> q0 on else\\n qF -> qF on true\\n}\\n"))
->>> s = Shaping.of(c, "symbolic", d_max=50.0)
+>>> s = Shaping.of(c, "symbolic", TrainConfig(d_max=50.0))
 >>> phi = c.potential_at(c.initial, {"x": 3})   # the distance to x >= 4
 >>> phi
 1.0
@@ -33,101 +28,86 @@ of read from a product table::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Literal
 
-import numpy as np
-from numpy.typing import NDArray
-
-from ..compile import CompiledSpec, lavaei_potential
+from ..compile import CompiledSpec
+from ..rl.methods import Potentials, get_method, methods, shaped_reward
 from ..rl.tasks import TrainConfig
 
-__all__ = ["DEFAULTS", "REWARD_METHODS", "FailurePotential", "RewardMethod", "Shaping"]
+__all__ = ["DEFAULTS", "FailurePotential", "Shaping", "shaping_method_names"]
 
-RewardMethod = Literal["sparse", "symbolic", "lavaei"]
 FailurePotential = Literal["zero", "reject"]
-REWARD_METHODS: tuple[str, ...] = get_args(RewardMethod)
 
 #: The backend's defaults (d_max, reward_scale, discount, kappa, failure_potential, ...).
 DEFAULTS = TrainConfig()
 
 
+def shaping_method_names() -> tuple[str, ...]:
+    """The registered methods that shape the product (usable as ``reward=``)."""
+    return tuple(name for name, m in methods().items() if m.shapes_the_product)
+
+
 @dataclass(frozen=True, eq=False)
 class Shaping:
-    """One method's potentials and constants.
+    """One method's potentials and constants on one compiled spec."""
 
-    ``location_potential`` is P per location for ``lavaei`` (None otherwise: ``symbolic``
-    uses Phi(s, q) itself, ``sparse`` uses 0).
-    """
-
-    method: RewardMethod
-    location_potential: NDArray[np.float64] | None
-    accept_potential: float
+    method: str
+    potentials: Potentials
     fail_potential: float
     d_max: float
     scale: float
     discount: float
 
+    @property
+    def accept_potential(self) -> float:
+        return self.potentials.accept
+
     @classmethod
-    def of(
-        cls,
-        compiled: CompiledSpec,
-        method: str,
-        *,
-        d_max: float = DEFAULTS.d_max,
-        reward_scale: float = DEFAULTS.reward_scale,
-        discount: float = DEFAULTS.discount,
-        kappa: float = DEFAULTS.kappa,
-        failure_potential: str = DEFAULTS.failure_potential,
-    ) -> Shaping:
-        """Validate the settings and compute the method's terminal potentials."""
-        if method == "taumdp":
+    def of(cls, compiled: CompiledSpec, method: str, train: TrainConfig = DEFAULTS) -> Shaping:
+        """The method's potentials on ``compiled`` with the constants of ``train`` (d_max,
+        reward_scale, discount, kappa, failure_potential), which are validated here."""
+        names = shaping_method_names()
+        if method not in names:
+            if method in methods():
+                raise ValueError(
+                    f"reward={method!r} is not a shaping of the automaton product; "
+                    f"use one of {', '.join(names)}"
+                )
+            raise ValueError(f"unknown reward {method!r}: use one of {', '.join(names)}")
+        if train.failure_potential not in ("zero", "reject"):
             raise ValueError(
-                "reward='taumdp' is not a shaping of the automaton product; "
-                f"use one of {', '.join(REWARD_METHODS)}"
+                f'failure_potential must be "zero" or "reject", got {train.failure_potential!r}'
             )
-        if method not in REWARD_METHODS:
-            raise ValueError(f"unknown reward {method!r}: use one of {', '.join(REWARD_METHODS)}")
-        if failure_potential not in get_args(FailurePotential):
-            raise ValueError(
-                f'failure_potential must be "zero" or "reject", got {failure_potential!r}'
-            )
-        for key, value, lo, hi in (
-            ("d_max", d_max, 0.0, None),
-            ("reward_scale", reward_scale, 0.0, None),
-            ("discount", discount, 0.0, 1.0),
-            ("kappa", kappa, 0.0, None),
+        for key, lo, hi in (
+            ("d_max", 0.0, None),
+            ("reward_scale", 0.0, None),
+            ("discount", 0.0, 1.0),
+            ("kappa", 0.0, None),
         ):
+            value = getattr(train, key)
             if not (value >= lo and (hi is None or value <= hi)):
                 where = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
                 raise ValueError(f"{key} must be a number {where}, got {value!r}")
-        per_loc: NDArray[np.float64] | None = None
-        if method == "sparse":
-            acc = worst = 0.0
-        elif method == "symbolic":
-            acc, worst = 0.0, compiled.phi_rej
-        else:
-            per_loc = np.ascontiguousarray(
-                -lavaei_potential(compiled.eta, compiled.initial, kappa), dtype=np.float64
-            )
-            dead = -lavaei_potential(np.append(compiled.eta, np.inf), compiled.initial, kappa)
-            acc, worst = float(per_loc[compiled.accepting]), float(dead[-1])
+        potentials_of = get_method(method).potentials
+        assert potentials_of is not None
+        pots = potentials_of(compiled, train)
         return cls(
-            method,  # type: ignore[arg-type]
-            per_loc,
-            acc,
-            worst if failure_potential == "reject" else 0.0,
-            float(d_max),
-            float(reward_scale),
-            float(discount),
+            method,
+            pots,
+            pots.fail(train.failure_potential),
+            float(train.d_max),
+            float(train.reward_scale),
+            float(train.discount),
         )
+
+    @property
+    def needs_phi(self) -> bool:
+        """Whether P(s, q) reads the symbolic potential Phi(s, q)."""
+        return bool(self.potentials.phi_weight)
 
     def potential(self, q: int, phi: float) -> float:
         """P(s, q), given the location and the symbolic potential Phi(s, q)."""
-        if self.method == "symbolic":
-            return phi
-        if self.location_potential is not None:
-            return float(self.location_potential[q])
-        return 0.0
+        return self.potentials.at(q, phi)
 
     def reward(
         self, p: float, p_next: float, *, entered: bool, accepting: bool, done: bool
@@ -143,4 +123,12 @@ class Shaping:
             nxt = self.fail_potential
         else:
             nxt = p_next
-        return (self.d_max if entered else 0.0) + self.scale * (p - self.discount * nxt)
+        return shaped_reward(
+            p,
+            nxt,
+            entered=entered,
+            ended=done,
+            d_max=self.d_max,
+            scale=self.scale,
+            gamma=self.discount,
+        )

@@ -17,6 +17,7 @@ otherwise (real variables) ``delta`` and ``Phi`` are evaluated exactly from the 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -126,15 +127,15 @@ class SpecWrapper(
         )
         gym.Wrapper.__init__(self, env)
         self.compiled = _compiled(spec)
-        self.shaping = Shaping.of(
-            self.compiled,
-            reward,
+        objective = dataclasses.replace(
+            DEFAULTS,
             d_max=d_max,
             reward_scale=reward_scale,
             discount=discount,
             kappa=kappa,
-            failure_potential=failure_potential,
+            failure_potential=failure_potential,  # type: ignore[arg-type]
         )
+        self.shaping = Shaping.of(self.compiled, reward, objective)
         self.terminate_on_reject = bool(terminate_on_reject)
         self.valuation = self._valuation_fn(env, valuation)
         self._reader = Reader(self.compiled)

@@ -19,9 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..api import load_task
 from ..errors import NotApplicableError
-from ..paths import PAPER_TASKS, find_task
-from .tasks import METHODS, Task, load_task
+from ..rl.methods import get_method
+from ..rl.tasks import PAPER_TASKS, Task, find_task
 
 __all__ = ["Job", "SweepResult", "load_plan", "plan_jobs", "run_sweep"]
 
@@ -105,8 +106,7 @@ def plan_jobs(
         loaded[task.name] = task
         wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
         for method in wanted:
-            if method not in METHODS:
-                raise ValueError(f"unknown method {method!r}")
+            get_method(method)  # an unknown name is a TaskError naming the methods
             for seed in seeds if seeds is not None else task.train.seeds:
                 jobs.append(
                     Job(
@@ -148,7 +148,7 @@ def _init_worker(q: Any) -> None:
 
 
 def _run_job(job: Job) -> dict[str, Any]:
-    from .train import train, write_run
+    from .run import train, write_run
 
     task = load_task(job.task_path)
 

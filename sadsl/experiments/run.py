@@ -1,8 +1,11 @@
-"""One training run: Q-learning with checkpoints, sampled and exact evaluation, a run record.
+"""One training run: the one checkpoint loop every learner uses, and its run record.
 
-Randomness: ``SeedSequence(seed)`` spawns a training stream and an evaluation stream;
-training draws three uniforms per (episode, step) in blocks, so the numbers do not depend
-on the engine, on block sizes or on how often the run is evaluated.
+Randomness: ``SeedSequence(seed)`` spawns a training stream and an evaluation stream.
+Training draws three uniforms per (episode, step) in blocks (plus one per episode that
+picks the start state, when the MDP has several), so the numbers depend neither on the
+engine, nor on block sizes, nor on how often the run is evaluated.  At a checkpoint the
+evaluation stream gives the tie-breaking pool, then the rollouts' outcome uniforms (then
+their start uniforms).
 """
 
 from __future__ import annotations
@@ -19,15 +22,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..rl.learners import TIE_POOL, solve_product
+from ..rl.learners.factory import make_learner
+from ..rl.methods import get_method
+from ..rl.product import Product, build_product
+from ..rl.tasks import Task
 from ..support.outputs import atomic_write_bytes, atomic_write_text
-from .evaluate import TIE_POOL, eval_tables, exact_acceptance, sampled_acceptance
-from .product import Product, build_product
-from .qlearning import kernel_inputs, make_engine
-from .rewards import AUTOMATON_METHODS, reward_tables
-from .solve import solve_product
-from .tasks import Task
 
-__all__ = ["CURVE_COLUMNS", "RunRecord", "checkpoints", "run_dir_name", "train", "write_run"]
+__all__ = [
+    "CURVE_COLUMNS",
+    "ProgressFn",
+    "RunRecord",
+    "checkpoints",
+    "curve_csv",
+    "run_dir_name",
+    "train",
+    "write_run",
+]
 
 CURVE_COLUMNS = (
     "episode",
@@ -115,46 +126,43 @@ def train(
     product: Product | None = None,
     progress: ProgressFn | None = None,
 ) -> RunRecord:
-    """Train one learner on ``task`` with ``method`` ('sparse', 'symbolic', 'lavaei', 'taumdp')."""
-    if method == "taumdp":
-        from .taumdp import train_taumdp
-
-        return train_taumdp(task, seed, episodes=episodes, progress=progress)
-    if method not in AUTOMATON_METHODS:
-        raise ValueError(f"unknown method {method!r}")
+    """Train one learner on ``task`` with a registered ``method`` (``sadsl.rl.method_names()``)."""
+    m = get_method(method)
     cfg = task.train
     n_episodes = int(episodes if episodes is not None else cfg.episodes)
     product = product if product is not None else build_product(task)
-    rewards = reward_tables(product, method, cfg)
-    inputs = kernel_inputs(product, rewards, cfg, n_episodes)
-    learner = make_engine(engine, inputs, cfg.q_init)
-    tables = eval_tables(product)
+    learner = make_learner(m, task, product, cfg, n_episodes, engine)
     train_ss, eval_ss = np.random.SeedSequence(seed).spawn(2)
     train_rng, eval_rng = np.random.default_rng(train_ss), np.random.default_rng(eval_ss)
-    horizon = product.horizon
     record = RunRecord(
-        task.name, method, seed, learner.name, n_episodes, horizon, solve_product(product).p_star
+        task.name,
+        method,
+        seed,
+        learner.engine,
+        n_episodes,
+        learner.horizon,
+        solve_product(product).p_star,
     )
     curve: dict[str, list[float]] = {c: [] for c in CURVE_COLUMNS}
     done = steps = accepted = 0
     t_train = t_eval = 0.0
-    tis = cfg.time_in_state
+    starts = learner.start_uniforms
     for point in checkpoints(n_episodes, cfg.eval_every):
         while done < point:
             block = min(point - done, _BLOCK)
-            rand = train_rng.random((block, horizon, 3))
+            rand = train_rng.random((block, learner.episode_steps, 3))
+            ustart = train_rng.random(block) if starts else None
             t0 = time.perf_counter()
-            n_steps, n_acc = learner.train(rand, steps)
+            n_steps, n_acc = learner.train(rand, steps, ustart)
             t_train += time.perf_counter() - t0
             steps += n_steps
             accepted += n_acc
             done += block
         t0 = time.perf_counter()
-        q = learner.q_view()
         pool = eval_rng.random(TIE_POOL)
-        u = eval_rng.random((cfg.eval_rollouts, horizon))
-        successes = sampled_acceptance(tables, q, pool, u, tis)
-        exact = exact_acceptance(tables, q, pool, tis)
+        u = eval_rng.random((cfg.eval_rollouts, learner.horizon))
+        us = eval_rng.random(cfg.eval_rollouts) if starts else None
+        successes, exact = learner.evaluate(pool, u, us)
         t_eval += time.perf_counter() - t0
         for key, value in zip(
             CURVE_COLUMNS,
@@ -168,6 +176,7 @@ def train(
     record.q = learner.q_table()
     record.train_seconds, record.eval_seconds = t_train, t_eval
     record.steps, record.accepted_training_episodes = steps, accepted
+    record.extra = learner.extra()
     return record
 
 

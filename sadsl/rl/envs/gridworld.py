@@ -7,26 +7,42 @@ neighbouring compass directions (+-45 degrees) with ``slip / 2``; STAY never sli
 axis is clamped at the border (NE on the top row moves E); a move whose target is a wall
 is cancelled (the agent stays); there is no corner-cutting check.
 
+As a finite MDP (:meth:`GridWorld.to_mdp`) state ``x * size_y + y`` is a cell (walls
+included: they are states that cannot be entered) with the int labels ``x`` and ``y``, and
+every action has three outcomes (intended, +45, -45 degrees).  ``type = "gridworld"`` in
+a task file's ``[env]`` builds one (docs/tasks.md).
+
 >>> g = GridWorld(size=(3, 3), start=(0, 0), slip=0.1)
 >>> g.successors((0, 0), NORTH)   # intended N; slips NE, and NW (clamped to N)
 [((1, 0), 0.9), ((1, 1), 0.05), ((1, 0), 0.05)]
+>>> m = g.to_mdp()
+>>> m.n_states, m.n_actions, m.n_outcomes, m.label_names, m.valuation(5)
+(9, 9, 3, ('x', 'y'), {'x': 1, 'y': 2})
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .base import EnvType, Problems, int_pair, is_number
+from .mdp import FiniteMDP, finite_mdp
+
 __all__ = [
     "ACTIONS",
     "ACTION_NAMES",
+    "ENV_TYPE",
     "NORTH",
     "STAY",
     "GridWorld",
     "parse_ascii_map",
+    "read_env",
+    "read_grid",
 ]
 
 NORTH, NORTHEAST, EAST, SOUTHEAST, SOUTH, SOUTHWEST, WEST, NORTHWEST, STAY = range(9)
@@ -147,6 +163,24 @@ class GridWorld:
             mask[self.cell(w)] = False
         return mask
 
+    def to_mdp(self) -> FiniteMDP:
+        """The grid as a :class:`FiniteMDP`: cells are states, labels ``x`` and ``y``."""
+        n = self.n_cells
+        cells = np.arange(n)
+        return finite_mdp(
+            successors=self.succ,
+            probabilities=np.broadcast_to(self.probs, (n, *self.probs.shape)),
+            start=self.cell(self.start),
+            labels={"x": cells // self.size[1], "y": cells % self.size[1]},
+            action_names=ACTION_NAMES,
+            name=f"gridworld {self.size[0]}x{self.size[1]}",
+            renderer=self,
+        )
+
+    def ansi(self, state: int) -> str:
+        """The map with the agent (``@``) in cell ``state``."""
+        return self.render({self.pos(state): "@"})
+
     def render(self, marks: dict[tuple[int, int], str] | None = None) -> str:
         """An ASCII picture (north up), in the map format of :func:`parse_ascii_map`."""
         marks = marks or {}
@@ -164,3 +198,98 @@ class GridWorld:
                     row.append(".")
             lines.append("".join(row))
         return "\n".join(lines)
+
+
+# -- the [env] table of task files ------------------------------------------------------------
+
+
+def read_env(env: Mapping[str, Any], problems: Problems) -> FiniteMDP | None:
+    """A grid world from ``[env]``: ``size``, ``start``, ``slip``, ``walls`` or ``map``."""
+    grid = read_grid(env, problems)
+    return grid.to_mdp() if grid is not None else None
+
+
+def read_grid(env: Mapping[str, Any], problems: Problems) -> GridWorld | None:
+    """The :class:`GridWorld` of an ``[env]`` table (None after reporting problems)."""
+    ok = True
+    walls: set[tuple[int, int]] = set()
+    size = env.get("size")
+    start = env.get("start")
+    if "map" in env:
+        if not isinstance(env["map"], str):
+            problems.add("T004", "map", "must be a (multi-line) string")
+            return None
+        try:
+            msize, walls, mstart = parse_ascii_map(env["map"])
+        except ValueError as exc:
+            problems.add("T005", "map", str(exc))
+            return None
+        if size is not None and (not int_pair(size) or tuple(size) != msize):
+            problems.add(
+                "T005",
+                "size",
+                f"{size} disagrees with the map's size {list(msize)}",
+                "drop 'size' when a map is given",
+            )
+            ok = False
+        size = list(msize)
+        if mstart is not None:
+            if start is not None and list(start) != list(mstart):
+                problems.add(
+                    "T005", "start", f"{start} disagrees with the map's S at {list(mstart)}"
+                )
+                ok = False
+            start = list(mstart)
+    if size is None:
+        problems.add(
+            "T003", None, "missing key 'size'", "size = [X_EXTENT, Y_EXTENT], e.g. [25, 25]"
+        )
+        return None
+    if not int_pair(size) or size[0] < 1 or size[1] < 1:
+        problems.add(
+            "T004", "size", f"must be two positive integers, got {size!r}", "e.g. size = [25, 25]"
+        )
+        return None
+    if start is None:
+        problems.add("T003", None, "missing key 'start'", "start = [X, Y], or an S in the map")
+        ok = False
+    elif not int_pair(start):
+        problems.add("T004", "start", f"must be two integers [x, y], got {start!r}")
+        ok = False
+    slip = env.get("slip", 0.1)
+    if not is_number(slip) or not 0 <= slip <= 1:
+        problems.add("T005", "slip", f"must be a probability in [0, 1], got {slip!r}")
+        ok = False
+    raw_walls = env.get("walls", [])
+    if not isinstance(raw_walls, list) or not all(int_pair(w) for w in raw_walls):
+        problems.add(
+            "T004", "walls", "must be a list of [x, y] pairs", "e.g. walls = [[2, 13], [3, 13]]"
+        )
+        ok = False
+    else:
+        for w in raw_walls:
+            if not (0 <= w[0] < size[0] and 0 <= w[1] < size[1]):
+                problems.add("T005", "walls", f"wall {w} is outside the {size[0]}x{size[1]} grid")
+                ok = False
+            walls.add((w[0], w[1]))
+    if start is not None and int_pair(start):
+        pos = (start[0], start[1])
+        if not (0 <= pos[0] < size[0] and 0 <= pos[1] < size[1]):
+            problems.add("T009", "start", f"{list(pos)} is outside the {size[0]}x{size[1]} grid")
+            ok = False
+        elif pos in walls:
+            problems.add(
+                "T009", "start", f"{list(pos)} is inside a wall", "move the start or the wall"
+            )
+            ok = False
+    if not ok or start is None:
+        return None
+    return GridWorld((size[0], size[1]), (start[0], start[1]), float(slip), frozenset(walls))
+
+
+ENV_TYPE = EnvType(
+    name="gridworld",
+    summary="the paper's slippery 8-connected grid world (labels x = row, y = column)",
+    keys=frozenset({"size", "start", "slip", "walls", "map"}),
+    read=read_env,
+)

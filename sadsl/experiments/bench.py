@@ -9,12 +9,12 @@ from typing import Any
 
 import numpy as np
 
+from ..api import load_task
 from ..compile import compile_spec
-from .product import build_product
-from .qlearning import kernel_inputs, make_engine
-from .rewards import reward_tables
-from .solve import solve_product
-from .tasks import Task, load_task
+from ..rl.learners import kernel_inputs, make_engine, solve_product
+from ..rl.product import build_product
+from ..rl.rewards import reward_tables
+from ..rl.tasks import Task
 
 __all__ = ["AUTHORS_STEPS_PER_SECOND", "bench"]
 
@@ -47,7 +47,7 @@ def _steps_per_second(task: Task, engine: str, episodes: int, repeat: int) -> tu
 
 
 def bench(
-    task_path: str | Path = "specs/sequential.toml",
+    task_path: str | Path = "sequential",
     *,
     episodes: int | None = None,
     repeat: int = 3,

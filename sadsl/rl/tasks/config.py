@@ -1,18 +1,11 @@
-"""The configuration of a task: the training protocol and the loaded task (docs/tasks.md)."""
+"""The training protocol of a task: learning rate, exploration and reward constants."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Literal
 
-from ..ir import Spec
-from .gridworld import GridWorld
-
-__all__ = ["METHODS", "EpsilonSchedule", "LearningRate", "Method", "Task", "TrainConfig"]
-
-METHODS = ("sparse", "symbolic", "lavaei", "taumdp")
-Method = Literal["sparse", "symbolic", "lavaei", "taumdp"]
+__all__ = ["EpsilonSchedule", "LearningRate", "TrainConfig"]
 
 
 @dataclass(frozen=True)
@@ -72,16 +65,3 @@ class TrainConfig:
     failure_potential: Literal["zero", "reject"] = "zero"
     timeout: Literal["terminal", "bootstrap"] = "terminal"
     methods: tuple[str, ...] = ("sparse", "symbolic", "lavaei")
-
-
-@dataclass(frozen=True)
-class Task:
-    """A loaded task: its spec (checked), the grid world and the protocol."""
-
-    name: str
-    path: Path | None
-    spec_path: Path | None
-    spec: Spec = field(repr=False)
-    grid: GridWorld = field(repr=False)
-    horizon: int
-    train: TrainConfig

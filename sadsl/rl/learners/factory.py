@@ -1,0 +1,23 @@
+"""The learner of a method: its own (the tau-MDP), or Q-learning on its reward tables."""
+
+from __future__ import annotations
+
+from ..methods import Method
+from ..product import Product
+from ..rewards import reward_tables
+from ..tasks import Task, TrainConfig
+from .base import Learner
+from .qlearning import QLearner
+
+__all__ = ["make_learner"]
+
+
+def make_learner(
+    method: Method, task: Task, product: Product, train: TrainConfig, episodes: int, engine: str
+) -> Learner:
+    """Check that ``method`` applies to ``task``, then build the learner of one run."""
+    if method.check is not None:
+        method.check(task)
+    if method.learner is not None:
+        return method.learner(task, product, train, episodes, engine)
+    return QLearner(product, reward_tables(product, method.name, train), train, episodes, engine)

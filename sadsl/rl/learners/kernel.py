@@ -1,0 +1,218 @@
+"""Tabular Q-learning on the product tables: ONE kernel, run by two engines.
+
+:func:`train_kernel` is written once.  numba compiles it over numpy arrays
+(:data:`compiled_kernel`, with the array helpers below), and the reference engine runs
+the very same bytecode over Python lists (:data:`reference_kernel`, whose globals bind
+the helpers to ``list.count``, ``list.index`` and ``max``), so the two engines cannot
+drift apart and give bit-identical Q tables.  The tables are flat (row ``x`` of Q is
+``Q[x * A : x * A + A]``) because that indexing is fast in both worlds.
+
+Per step the learner reads three uniforms (precomputed in blocks from a seeded
+``numpy.random.Generator``):
+
+* ``u0 < epsilon_t``: explore, action ``floor(u1 * A)``; otherwise act greedily, ties
+  broken uniformly: the ``floor(u1 * n_ties)``-th maximising action;
+* ``u2`` picks the outcome against the cumulative outcome probabilities.
+
+With several start states one more uniform per episode picks the start.  The update does
+not bootstrap from terminal or time-out transitions (SEMANTICS.md 5.3)::
+
+    Q[x,a] += alpha_t * (r + gamma * max Q[x'] * [not ended] - Q[x,a])
+
+with the shaped reward of :mod:`sadsl.rl.methods.base` inlined.  ``M[x]``, ``C[x]`` and
+``F[x]`` cache ``max(Q[x])``, how many actions attain it and the first one that does; they
+are kept exact with every write, so neither the target nor the greedy choice scans a row
+unless the maximum drops.
+"""
+
+from __future__ import annotations
+
+import types
+from collections.abc import Callable
+from typing import Any
+
+from .jit import njit
+
+__all__ = ["compiled_kernel", "reference_kernel", "train_kernel"]
+
+
+@njit
+def _count(row: Any, m: float) -> int:
+    """How many entries of ``row`` equal ``m`` (``list.count`` for arrays)."""
+    c = 0
+    for v in row:
+        if v == m:
+            c += 1
+    return c
+
+
+@njit
+def _index(q: Any, m: float, lo: int, hi: int) -> int:
+    """The first index in ``[lo, hi)`` holding ``m`` (``list.index`` for arrays)."""
+    for b in range(lo, hi):
+        if q[b] == m:
+            return b
+    return -1
+
+
+@njit
+def _rowmax(row: Any) -> float:
+    """``max(row)`` for arrays."""
+    m = row[0]
+    for b in range(1, len(row)):
+        if row[b] > m:
+            m = row[b]
+    return m  # type: ignore[no-any-return]
+
+
+def train_kernel(
+    Q: Any,
+    M: Any,
+    C: Any,
+    F: Any,
+    NS: Any,
+    CUM: Any,
+    END: Any,
+    POT: Any,
+    STARTS: Any,
+    START_CUM: Any,
+    rand: Any,
+    ustart: Any,
+    n_episodes: int,
+    acc_pot: float,
+    fail_pot: float,
+    d_max: float,
+    scale: float,
+    gamma: float,
+    boot: bool,
+    tis: bool,
+    n_states: int,
+    horizon: int,
+    n_actions: int,
+    n_outcomes: int,
+    eps_start: float,
+    eps_end: float,
+    eps_steps: float,
+    lr_inverse: bool,
+    lr_value: float,
+    lr_floor: float,
+    step0: int,
+) -> tuple[int, int]:
+    """Train ``n_episodes`` episodes; returns (steps taken, accepted episodes).
+
+    ``rand[3 * (e * horizon + t) + i]`` holds uniform i of step t of episode e and
+    ``ustart[e]`` the start uniform (read only with several start states); ``step0`` is
+    the global step count before the block (it drives the epsilon and alpha schedules).
+    ``NS`` and ``CUM`` are indexed ``(x * A + a) * K + k``; the last cumulative entry of a
+    row is 1.0, and so is the last of ``START_CUM``.  ``END[x']`` is 1 when entering
+    ``x'`` accepts, 2 when it ends the episode otherwise (the environment's termination,
+    or rejection when it terminates), else 0.  ``M``, ``C``, ``F`` cache each row's
+    maximum, how many actions attain it and the first that does.
+    """
+    last_t = -1 if boot else horizon - 1  # a bootstrapped time-out: no step ends by time
+    eps_slope = eps_end - eps_start
+    single_start = len(STARTS) == 1
+    step = step0
+    accepted = 0
+    for e in range(n_episodes):
+        if single_start:
+            s = STARTS[0]
+        else:
+            us = ustart[e]
+            j = 0
+            while us >= START_CUM[j]:
+                j += 1
+            s = STARTS[j]
+        pot_s = POT[s]
+        ub = e * horizon * 3
+        for t in range(horizon):
+            qi = t * n_states + s if tis else s
+            if step >= eps_steps:
+                eps = eps_end
+            else:
+                eps = eps_start + eps_slope * step / eps_steps
+            c = C[qi]
+            if rand[ub] < eps or c == n_actions:
+                a = int(rand[ub + 1] * n_actions)
+            else:
+                a = F[qi]
+                if c > 1:
+                    lo = qi * n_actions
+                    hi = lo + n_actions
+                    m = M[qi]
+                    b = lo + a
+                    j = int(rand[ub + 1] * c)
+                    while j:
+                        b = _index(Q, m, b + 1, hi)
+                        j -= 1
+                    a = b - lo
+            u2 = rand[ub + 2]
+            ub += 3
+            k = (s * n_actions + a) * n_outcomes
+            while u2 >= CUM[k]:
+                k += 1
+            s2 = NS[k]
+            end = END[s2]
+            if end:
+                if end == 1:
+                    target = d_max + scale * (pot_s - gamma * acc_pot)
+                    accepted += 1
+                else:
+                    target = scale * (pot_s - gamma * fail_pot)
+            elif t == last_t:
+                target = scale * (pot_s - gamma * fail_pot)
+                end = 2
+            else:
+                qi2 = (t + 1) * n_states + s2 if tis else s2
+                pot2 = POT[s2]
+                target = scale * (pot_s - gamma * pot2) + gamma * M[qi2]
+            if lr_inverse:
+                lr = 1.0 / (step + 1)
+                if lr < lr_floor:
+                    lr = lr_floor
+            else:
+                lr = lr_value
+            at = qi * n_actions + a
+            old = Q[at]
+            new = old + lr * (target - old)
+            Q[at] = new
+            m = M[qi]
+            if new > m:
+                M[qi] = new
+                C[qi] = 1
+                F[qi] = a
+            elif old == m:
+                if new < m:
+                    if c > 1:
+                        C[qi] = c - 1
+                        if F[qi] == a:
+                            lo = qi * n_actions
+                            F[qi] = _index(Q, m, at + 1, lo + n_actions) - lo
+                    else:
+                        lo = qi * n_actions
+                        row = Q[lo : lo + n_actions]
+                        m = _rowmax(row)
+                        M[qi] = m
+                        C[qi] = _count(row, m)
+                        F[qi] = _index(row, m, 0, n_actions)
+            elif new == m:
+                C[qi] = c + 1
+                if a < F[qi]:
+                    F[qi] = a
+            step += 1
+            if end:
+                break
+            s = s2
+            pot_s = pot2
+    return step - step0, accepted
+
+
+#: The kernel compiled by numba (over numpy arrays), or the plain function without numba.
+compiled_kernel: Callable[..., tuple[int, int]] = njit(train_kernel)
+
+#: The same bytecode over Python lists: the helpers are the lists' own C methods.
+reference_kernel: Callable[..., tuple[int, int]] = types.FunctionType(
+    train_kernel.__code__,
+    {**train_kernel.__globals__, "_count": list.count, "_index": list.index, "_rowmax": max},
+    "reference_kernel",
+)

@@ -1,0 +1,29 @@
+"""``symbolic``: the paper's shaping with the symbolic potential Phi(s, q) (paper eq. 5)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .base import Method, Potentials
+
+if TYPE_CHECKING:
+    from ...compile import CompiledSpec
+    from ..tasks import TrainConfig
+
+__all__ = ["METHOD"]
+
+
+def potentials(compiled: CompiledSpec, train: TrainConfig) -> Potentials:
+    """P = Phi(s, q) (paper eq. true-potential), P_acc = Phi(q_F) = 0, largest Phi_rej."""
+    import numpy as np
+
+    return Potentials(np.zeros(compiled.n_locations), 1.0, 0.0, float(compiled.phi_rej))
+
+
+METHOD = Method(
+    name="symbolic",
+    label="symbolic (ours)",
+    summary="the paper's symbolic potential Phi(s, q) (eta, Phi_sym, vpd)",
+    rank=0,
+    potentials=potentials,
+)
