@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from .api import check, load, parse
+from .api import check, format_spec, load, parse
 from .errors import (
     CompileError,
     Diagnostic,
@@ -26,7 +26,6 @@ from .errors import (
     TaskError,
 )
 from .ir import Spec
-from .syntax import format_spec
 
 if TYPE_CHECKING:
     from .compile import CompiledSpec, compile_spec

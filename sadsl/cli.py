@@ -1,7 +1,8 @@
 """The ``sadsl`` command line: parse arguments, call the public API, print, return a code.
 
-Exit codes: 0 ok (warnings allowed), 1 errors in a spec or task, 2 usage errors,
-3 a rendering tool (Graphviz ``dot``) is missing.  Messages go to stderr.
+Exit codes: 0 ok (warnings allowed), 1 errors in a spec, task or compiled file, 2 usage
+errors and files that cannot be written (OutputError, Oxxx), 3 a rendering tool (Graphviz
+``dot``) is missing.  Messages go to stderr.
 Each command lives in ``sadsl.commands.<name>`` and imports its stage lazily, so
 ``sadsl --help`` loads no numpy.
 """
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 
 from .commands import COMMANDS
 from .commands.common import EXIT_ERRORS, EXIT_USAGE, UsageError, err
-from .errors import SadslError
+from .errors import OutputError, SadslError
 
 __all__ = ["build_parser", "main"]
 
@@ -48,11 +49,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         err(str(exc))
         return EXIT_USAGE
+    except OutputError as exc:  # a file could not be written: it names the path
+        err(str(exc))
+        return EXIT_USAGE
     except SadslError as exc:
         err(str(exc))
         return EXIT_ERRORS
-    except OSError as exc:  # e.g. -o naming a directory or an unwritable place
-        where = f" {exc.filename}" if exc.filename else ""
+    except OSError as exc:  # anything else the OS refused: name every path it names
+        paths = [str(p) for p in (exc.filename, exc.filename2) if p]
+        where = f" {' -> '.join(paths)}" if paths else ""
         err(f"sadsl: cannot write or read{where}: {exc.strerror or exc}")
         return EXIT_USAGE
     except KeyboardInterrupt:

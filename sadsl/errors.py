@@ -5,13 +5,17 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 __all__ = [
+    "ArgumentTypeError",
+    "ArgumentValueError",
     "CompileError",
+    "CompiledFileError",
     "Diagnostic",
     "FormulaTooLargeError",
     "NotApplicableError",
+    "OutputError",
     "SadslError",
     "Severity",
     "SourceFile",
@@ -214,3 +218,76 @@ class NotApplicableError(SadslError):
 
 class TaskError(SadslError):
     """A task file (TOML) is malformed or inconsistent with its spec."""
+
+
+def _restore(
+    cls: type[SadslError], diagnostics: tuple[Diagnostic, ...], state: dict[str, Any]
+) -> SadslError:
+    """Unpickle the errors below (their ``__init__`` takes more than the diagnostics)."""
+    return cls(diagnostics, **state)
+
+
+class OutputError(SadslError, OSError):
+    """A file could not be written (``path`` names it; ``errno`` is the OS error, if any).
+
+    Also an :class:`OSError`, so ``except OSError`` keeps working; the CLI exits 2.
+    """
+
+    def __init__(
+        self,
+        diagnostics: list[Diagnostic] | tuple[Diagnostic, ...],
+        *,
+        path: str | None = None,
+        errno: int | None = None,
+    ) -> None:
+        super().__init__(diagnostics)
+        self.path = path
+        self.errno = errno
+        self.filename = path
+        self.strerror = diagnostics[0].message if diagnostics else None
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_restore, (type(self), self.diagnostics, {"path": self.path, "errno": self.errno}))
+
+
+class CompiledFileError(SadslError, ValueError):
+    """A compiled file (``sadsl-compiled/1``) is malformed or disagrees with its own spec.
+
+    ``fields`` holds, per diagnostic, its position: a JSON path such as ``edges[3].phi_sym``
+    (empty for the whole document); ``source`` names the file.
+    """
+
+    def __init__(
+        self,
+        diagnostics: list[Diagnostic] | tuple[Diagnostic, ...],
+        *,
+        fields: tuple[str, ...] = (),
+        source: str = "<compiled>",
+    ) -> None:
+        self.fields = tuple(fields) + ("",) * (len(diagnostics) - len(fields))
+        self.source = source
+        super().__init__(diagnostics)
+
+    def __str__(self) -> str:
+        return "\n\n".join(
+            render_diagnostic(d, f"{self.source}: {f}" if f else self.source)
+            for d, f in zip(self.diagnostics, self.fields, strict=True)
+        )
+
+    def __reduce__(self) -> tuple[object, ...]:
+        state = {"fields": self.fields, "source": self.source}
+        return (_restore, (type(self), self.diagnostics, state))
+
+
+class ArgumentTypeError(SadslError, TypeError):
+    """A public function got an argument of the wrong type (also a :class:`TypeError`)."""
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_restore, (type(self), self.diagnostics, {}))
+
+
+class ArgumentValueError(SadslError, ValueError):
+    """A public function got an argument of the right type but a bad value (a ValueError)."""
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_restore, (type(self), self.diagnostics, {}))

@@ -82,6 +82,7 @@ NOT_COVERED = {
     "E601": "a compile-time error (sadsl compile --region-distance hausdorff); see test_compile.py",
     "E602": "a compile-time error (sadsl compile --dense yes); see test_compile.py",
     "E603": "a compile-time error (Hausdorff on a huge domain); see test_compile.py",
+    "E604": "a compile-time error (dense tables beyond the memory limit); see test_compile.py",
 }
 EMITTING_MODULES = tuple(
     str(p.relative_to(REPO))

@@ -229,7 +229,7 @@ def test_layout_switch() -> None:
     assert len(compact.ranks) == 4
     loops = [n["label"] for n in compact.locations().values() if "↻" in n["label"]]
     assert loops == ["q0\n↻ ¬A", "q1\n↻ ¬B", "q2\n↻ ¬C"]
-    with pytest.raises(ValueError, match="unknown layout"):
+    with pytest.raises(ValueError, match="'layout' must be one of 'auto', 'full', 'compact'"):
         to_dot(c, layout="huge")  # type: ignore[arg-type]
 
 
@@ -242,7 +242,7 @@ def test_annotations() -> None:
     assert edges[("n0", "n1")] == "goal\nΦsym = 0"
     assert edges[("n0", "n2")] == "lava\nΦsym = ∞"
     assert edges[("n0", "n0")] == "¬(goal ∨ lava)\nΦsym = 1"
-    with pytest.raises(ValueError, match="unknown annotation"):
+    with pytest.raises(ValueError, match=r"'annotate' \(an item\) must be one of 'eta', 'phi_sym'"):
         to_dot(c, annotate=["eta", "Phi"])
 
 
@@ -401,7 +401,7 @@ def test_render_dot_needs_no_graphviz(tmp_path: Path, monkeypatch: pytest.Monkey
     assert info.value.diagnostics[0].code == "E702"
     assert "apt-get install graphviz" in str(info.value)
     assert not (tmp_path / "a.svg").exists()
-    with pytest.raises(ValueError, match=r"use \.dot, \.svg, \.png or \.pdf"):
+    with pytest.raises(ValueError, match=r"drawn as \.dot, \.svg, \.png or \.pdf"):
         render(c, tmp_path / "a.jpg")
 
 

@@ -1,11 +1,14 @@
-"""``sadsl compile SPEC``: eta, Phi_sym and the dense tables as ``sadsl-compiled/1`` JSON."""
+"""``sadsl compile SPEC``: eta, Phi_sym and the dense tables as ``sadsl-compiled/1`` JSON.
+
+``--tables npz`` puts the dense tables in a ``.npz`` sidecar beside ``-o OUT.json``.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from .common import EXIT_OK, err, load_spec
+from .common import EXIT_OK, UsageError, err, load_spec
 
 __all__ = ["add_parser", "run"]
 
@@ -33,23 +36,64 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="include the next/potential tables (finite int domains)",
     )
     p.add_argument("--compact", action="store_true", help="no indentation in the JSON")
+    p.add_argument(
+        "--tables",
+        choices=["json", "npz"],
+        default="json",
+        help="where the dense tables go: in the JSON (default), or a NAME.npz sidecar (needs -o)",
+    )
+    p.add_argument(
+        "--max-table-memory",
+        metavar="SIZE",
+        help="refuse dense tables needing more memory than this, e.g. 8G (default: 2G)",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
-    from ..support.outputs import atomic_write_text
+    from ..compile.files import dumps
+    from ..support.arguments import Arg
+    from ..support.sizes import parse_size
 
+    limit = None
+    if args.max_table_memory is not None:
+        try:
+            limit = parse_size(Arg("--max-table-memory"), args.max_table_memory)
+        except ValueError as exc:
+            raise UsageError(f"sadsl compile: {exc}") from None
+    to_stdout = args.output in (None, "-")
+    if args.tables == "npz" and to_stdout:
+        raise UsageError("sadsl compile: --tables npz writes a sidecar file: give -o OUT.json")
     spec = load_spec(args.spec)
     dense = {"auto": None, "yes": True, "no": False}[args.dense]
     compiled = compile_spec(
-        spec, metric=args.metric, region_distance=args.region_distance, dense=dense
+        spec,
+        metric=args.metric,
+        region_distance=args.region_distance,
+        dense=dense,
+        max_table_bytes=limit,
     )
-    text = compiled.to_json(indent=None if args.compact else 1) + "\n"
-    if args.output in (None, "-"):
-        sys.stdout.write(text)
+    if to_stdout:
+        sys.stdout.write(dumps(compiled.to_dict(), args.compact) + "\n")
     else:
-        atomic_write_text(args.output, text)
-        if not compiled.dense and compiled.space.finite_int:
-            err(f"note: {args.spec}: the dense tables are too large and were left out")
+        compiled.save(args.output, tables=args.tables, compact=args.compact)
+    if args.dense == "auto" and not compiled.dense and compiled.space.finite_int:
+        err(f"note: {args.spec}: {_left_out(compiled.n_locations, compiled.space)}")
     return EXIT_OK
+
+
+def _left_out(n_locations: int, space: object) -> str:
+    import math
+
+    from ..compile.grid import grid_shape
+    from ..compile.limits import DENSE_LIMIT, table_bytes
+    from ..support.sizes import format_bytes
+
+    shape = grid_shape(space)  # type: ignore[arg-type]
+    cells = n_locations * math.prod(shape)
+    return (
+        f"the dense tables were left out: {cells:,} location-cells is more than the "
+        f"{DENSE_LIMIT:,} of --dense auto; --dense yes includes them (about "
+        f"{format_bytes(table_bytes(n_locations, shape))} of memory)"
+    )

@@ -104,8 +104,11 @@ def run(args: argparse.Namespace) -> int:
             return _potential(args, compiled, walls, start)
         return _automaton(args, compiled)
     except SadslError as exc:
+        from ..errors import OutputError
         from ..render import GraphvizMissingError, MatplotlibMissingError
 
+        if isinstance(exc, OutputError):
+            raise  # the CLI reports it with its path (exit 2)
         if isinstance(exc, GraphvizMissingError):
             wrote = f"; wrote {exc.dot_path} instead" if exc.dot_path else ""
             err(

@@ -1,7 +1,8 @@
 """CompiledSpec: the numbers the paper's rewards are made of, as plain integer-indexed data.
 
-Exported as JSON with ``"format": "sadsl-compiled/1"`` (schema: docs/compiled-format.md).
-``CompiledSpec.from_dict(c.to_dict()) == c``.
+Exported as JSON with ``"format": "sadsl-compiled/1"`` (docs/compiled-format.md; JSON Schema:
+``sadsl schema compiled``).  ``CompiledSpec.from_dict(c.to_dict()) == c``; reading checks
+everything and recomputes every number (validate.py), writing is atomic (files.py).
 
 >>> import sadsl
 >>> c = sadsl.compile_spec(sadsl.load("specs/branching.sa"))
@@ -16,21 +17,27 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..regions import Metric, Point, Space
+from ..regions import Metric, Num, Point, Space
+from ..support.arguments import arg, check_index, check_number, describe
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_expr, format_number
 from .distances import RegionDistance
 from .potential import potential_at
 
-__all__ = ["FORMAT", "CompiledSpec"]
+__all__ = ["FORMAT", "CompiledSpec", "Valuation"]
+
+#: A valuation: variable name -> value, or the values in declaration order.
+Valuation = Mapping[str, float | int | Fraction] | Sequence[float | int | Fraction]
 
 FORMAT = "sadsl-compiled/1"
 
@@ -115,42 +122,54 @@ class CompiledSpec:
         return self.locations.index(name)
 
     # -- evaluation on valuations -------------------------------------------------------------
-    def _point(
-        self, valuation: Mapping[str, float | int | Fraction] | Sequence[float | int]
-    ) -> Point:
+    def _point(self, where: str, valuation: object) -> Point:
+        """The valuation as an exact point of the domain (ArgumentTypeError/ValueError)."""
+        a = arg(where, "valuation")
+        names = self.variables
         if isinstance(valuation, Mapping):
-            missing = [n for n in self.variables if n not in valuation]
-            if missing:
-                raise KeyError(f"valuation lacks variable(s) {', '.join(missing)}")
-            values = [valuation[n] for n in self.variables]
-        else:
+            missing = [n for n in names if n not in valuation]
+            extra = sorted(str(k) for k in valuation if k not in names)
+            if missing or extra:
+                parts = [f"lacks {', '.join(missing)}"] if missing else []
+                parts += [f"has unknown {', '.join(extra)}"] if extra else []
+                raise a.value_problem(
+                    f"{' and '.join(parts)} (the variables are {', '.join(names) or 'none'})"
+                )
+            values = [valuation[n] for n in names]
+        elif isinstance(valuation, Sequence) and not isinstance(valuation, str | bytes):
             values = list(valuation)
-            if len(values) != len(self.variables):
-                raise ValueError(f"expected {len(self.variables)} values, got {len(values)}")
-        pt = tuple(Fraction(v) if not isinstance(v, int) else v for v in values)
-        if not self.space.in_domain(pt):
-            raise ValueError(
-                f"valuation {dict(zip(self.variables, values, strict=True))} is outside the domain"
-            )
-        return pt
+            if len(values) != len(names):
+                raise a.value_problem(f"has {len(values)} values, the spec has {len(names)}")
+        else:
+            raise a.type_problem("a mapping (variable -> value) or a sequence", valuation)
+        pt: list[Num] = []
+        for n, v, var in zip(names, values, self.space.variables, strict=True):
+            x = check_number(arg(where, f"valuation[{n!r}]"), v, integer=var.kind == "int")
+            pt.append(x if isinstance(x, int | Fraction) else Fraction(x))
+        if not self.space.in_domain(tuple(pt)):
+            shown = ", ".join(f"{n} = {describe(v)}" for n, v in zip(names, values, strict=True))
+            raise a.value_problem(f"{shown} is outside the domain")
+        return tuple(pt)
 
-    def step(
-        self, q: int, valuation: Mapping[str, float | int | Fraction] | Sequence[float | int]
-    ) -> int:
+    def _location(self, where: str, q: object) -> int:
+        return check_index(arg(where, "q"), q, self.n_locations, "location index")
+
+    def step(self, q: int, valuation: Valuation) -> int:
         """delta(q, v): the successor location on reading ``valuation``."""
-        return self.automaton.step(q, self._point(valuation))
+        where = "CompiledSpec.step"
+        return self.automaton.step(self._location(where, q), self._point(where, valuation))
 
-    def potential_at(
-        self, q: int, valuation: Mapping[str, float | int | Fraction] | Sequence[float | int]
-    ) -> float:
+    def potential_at(self, q: int, valuation: Valuation) -> float:
         """Phi(s, q) at one valuation, computed exactly from the guards."""
+        where = "CompiledSpec.potential_at"
+        q = self._location(where, q)
         return potential_at(
             self.automaton,
             self.eta.tolist(),
             self.phi_sym.tolist(),
             self.phi_rej,
             q,
-            self._point(valuation),
+            self._point(where, valuation),
             self.metric,
         )
 
@@ -200,18 +219,54 @@ class CompiledSpec:
         return out
 
     def to_json(self, indent: int | None = None) -> str:
+        """JSON text: ``indent=1`` is the layout ``sadsl compile`` writes (files.py: each
+        table row on one line), ``None`` one line, another int ``json.dumps``' indentation."""
+        from .files import dumps
+
+        if indent == 1:
+            return dumps(self.to_dict())
         return json.dumps(self.to_dict(), indent=indent)
 
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> CompiledSpec:
-        """Rebuild from :meth:`to_dict` output (guards are re-parsed and re-checked)."""
-        from .build import rebuild
+    def save(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        tables: Literal["json", "npz"] = "json",
+        compact: bool = False,
+    ) -> list[Path]:
+        """Write the compiled file atomically (``tables="npz"``: the tables in a sidecar)."""
+        from .files import save
 
-        return rebuild(data)
+        return save(self, path, tables=tables, compact=compact)
 
     @classmethod
-    def from_json(cls, text: str) -> CompiledSpec:
-        return cls.from_dict(json.loads(text))
+    def load(
+        cls, path: str | os.PathLike[str], *, max_table_bytes: int | None = None
+    ) -> CompiledSpec:
+        """Read a compiled file (and its ``.npz`` sidecar), checking and recomputing it."""
+        from .files import load
+
+        return load(path, max_table_bytes=max_table_bytes)
+
+    @classmethod
+    def from_dict(
+        cls, data: Mapping[str, Any], *, max_table_bytes: int | None = None
+    ) -> CompiledSpec:
+        """Rebuild from :meth:`to_dict` output, checking every field (CompiledFileError).
+
+        The guards are re-parsed and re-checked and every number is recomputed and compared
+        (validate.py); a problem is reported at its JSON path (``edges[3].phi_sym``).
+        """
+        from .validate import rebuild
+
+        return rebuild(data, max_table_bytes=max_table_bytes)
+
+    @classmethod
+    def from_json(cls, text: str | bytes, *, max_table_bytes: int | None = None) -> CompiledSpec:
+        """:meth:`from_dict` of JSON text (a syntax error is reported at its line and column)."""
+        from .files import loads
+
+        return loads(text, max_table_bytes=max_table_bytes)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, CompiledSpec):

@@ -1,4 +1,8 @@
-"""A compiled automaton as Graphviz DOT text (deterministic), and rendering it with ``dot``."""
+"""A compiled automaton as Graphviz DOT text (deterministic), and rendering it with ``dot``.
+
+PNG is rendered at print resolution (:data:`PNG_DPI`, 300 dpi; ``dot``'s default is 96);
+SVG and PDF are vector formats and do not depend on it.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +15,14 @@ from typing import Literal
 
 from ..compile import CompiledSpec
 from ..errors import Diagnostic, SadslError
+from ..support.arguments import (
+    arg,
+    check_choice,
+    check_instance,
+    check_number,
+    check_path,
+    check_strings,
+)
 from ..support.outputs import atomic_write_bytes, atomic_write_text
 from .labels import dot_attrs, dot_string, html_text, number, pretty_guard
 
@@ -18,6 +30,7 @@ __all__ = [
     "ANNOTATIONS",
     "COMPACT_ABOVE",
     "DOT_FORMATS",
+    "PNG_DPI",
     "GraphvizError",
     "GraphvizMissingError",
     "Layout",
@@ -30,6 +43,8 @@ __all__ = [
 ANNOTATIONS = ("eta", "phi_sym")
 #: Output suffixes :func:`render` understands.
 DOT_FORMATS = ("dot", "svg", "png", "pdf")
+#: The resolution of PNG automata (dots per inch): print quality.
+PNG_DPI = 300
 #: Above this many locations, ``layout="auto"`` draws the compact layout.
 COMPACT_ABOVE = 40
 #: Edge colours of the compact layout, one per guard (Okabe-Ito without yellow, then Tol).
@@ -76,14 +91,12 @@ class GraphvizError(SadslError):
 # -- the graph -----------------------------------------------------------------------------
 
 
-def _check_annotate(annotate: Iterable[str]) -> frozenset[str]:
-    wanted = frozenset(annotate)
-    unknown = sorted(wanted - set(ANNOTATIONS))
-    if unknown:
-        raise ValueError(
-            f"unknown annotation(s) {', '.join(unknown)} (choose from {', '.join(ANNOTATIONS)})"
-        )
-    return wanted
+_LAYOUTS = ("auto", "full", "compact")
+_COMPILE = "compile the spec first: sadsl.compile_spec(sadsl.load(path))"
+
+
+def _check_annotate(where: str, annotate: object) -> frozenset[str]:
+    return frozenset(check_strings(arg(where, "annotate"), annotate, ANNOTATIONS))
 
 
 def to_dot(compiled: CompiledSpec, *, annotate: Iterable[str] = (), layout: Layout = "auto") -> str:
@@ -99,9 +112,10 @@ def to_dot(compiled: CompiledSpec, *, annotate: Iterable[str] = (), layout: Layo
     rejecting sink (``✗``) into the source node, and colours the other edges by guard
     with a legend instead of labelling them (docs/pictures.md).
     """
-    wanted = _check_annotate(annotate)
-    if layout not in ("auto", "full", "compact"):
-        raise ValueError(f"unknown layout {layout!r} (use 'auto', 'full' or 'compact')")
+    where = "sadsl.to_dot"
+    check_instance(arg(where, "compiled"), compiled, CompiledSpec, "a CompiledSpec", _COMPILE)
+    wanted = _check_annotate(where, annotate)
+    check_choice(arg(where, "layout"), layout, _LAYOUTS)
     compact = layout == "compact" or (layout == "auto" and compiled.n_locations > COMPACT_ABOVE)
     return "\n".join(_Writer(compiled, wanted, compact).lines()) + "\n"
 
@@ -272,6 +286,12 @@ def _fixed_pdf_date(data: bytes) -> bytes:
     return _PDF_DATE.sub(b"/CreationDate (D:19700101000000", data)
 
 
+def _with_dpi(text: str, dpi: int) -> str:
+    """The DOT text with a ``dpi`` graph attribute (as ``dot -Gdpi=``), after the header."""
+    head, graph, rest = text.split("\n", 2)
+    return f"{head}\n{graph}\n  graph[dpi={dpi}];\n{rest}"
+
+
 def _run_dot(text: str, fmt: str) -> bytes:
     """Lay out and render with the ``dot`` program, through the ``graphviz`` package."""
     import graphviz
@@ -295,24 +315,30 @@ def render(
     *,
     annotate: Iterable[str] = (),
     layout: Layout = "auto",
+    dpi: int = PNG_DPI,
 ) -> Path:
     """Write the automaton to ``path``; the suffix picks the format (dot, svg, png, pdf).
 
     svg/png/pdf need the Graphviz ``dot`` program; without it the DOT text is written next
-    to ``path`` (suffix ``.dot``) and :class:`GraphvizMissingError` is raised.
+    to ``path`` (suffix ``.dot``) and :class:`GraphvizMissingError` is raised.  ``dpi``:
+    the resolution of png output (default :data:`PNG_DPI`, 300).
     """
-    target = Path(path)
+    where = "sadsl.render"
+    check_instance(arg(where, "compiled"), compiled, CompiledSpec, "a CompiledSpec", _COMPILE)
+    target = check_path(arg(where, "path"), path)
+    dpi = check_number(arg(where, "dpi"), dpi, lo=1, hi=2400, integer=True)
     fmt = target.suffix.lower().lstrip(".")
     if fmt not in DOT_FORMATS:
-        raise ValueError(
-            f"cannot draw an automaton as {target.name!r} (use .dot, .svg, .png or .pdf)"
+        raise arg(where, "path").value_problem(
+            f"names {target.name!r}: an automaton is drawn as .dot, .svg, .png or .pdf (use "
+            "one of these suffixes)"
         )
     text = to_dot(compiled, annotate=annotate, layout=layout)
     if fmt == "dot":
         atomic_write_text(target, text)
         return target
     try:
-        data = _run_dot(text, fmt)
+        data = _run_dot(_with_dpi(text, dpi) if fmt == "png" else text, fmt)
     except GraphvizMissingError:
         fallback = target.with_suffix(".dot")
         atomic_write_text(fallback, text)

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from ..compile import CompiledSpec
 from ..errors import NotApplicableError, SadslError
+from ..support.arguments import arg, check_index, check_instance
 from .figures import FIGURE_FORMATS, save_figure
 from .panels import PanelGrid
 
@@ -84,26 +85,35 @@ def live_locations(compiled: CompiledSpec) -> tuple[int, ...]:
     )
 
 
+_WHERE = "sadsl.plot_potential"
+
+
 def _pick(compiled: CompiledSpec, locations: Iterable[str | int] | None) -> list[int]:
     if locations is None:
         return list(live_locations(compiled))
+    a = arg(_WHERE, "locations")
+    if isinstance(locations, str | bytes) or not isinstance(locations, Iterable):
+        raise a.type_problem("a list of location names or indices", locations)
     out = []
     for loc in locations:
-        if isinstance(loc, int):
-            if not 0 <= loc < compiled.n_locations:
-                raise ValueError(f"no location with index {loc}")
-            out.append(loc)
-        elif loc in compiled.locations:
+        if isinstance(loc, str):
+            if loc not in compiled.locations:
+                import difflib
+
+                close = difflib.get_close_matches(loc, compiled.locations, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise a.value_problem(f"has no location named {loc!r}{hint}")
             out.append(compiled.location_index(loc))
         else:
-            import difflib
-
-            close = difflib.get_close_matches(loc, compiled.locations, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ValueError(f"no location named {loc!r}{hint}")
+            out.append(check_index(a, loc, compiled.n_locations, "location index"))
     if not out:
-        raise ValueError("no locations to draw")
+        raise a.value_problem("is empty: no locations to draw")
     return out
+
+
+def _iterable_of_cells(name: str, value: object) -> None:
+    if value is not None and (isinstance(value, str | bytes) or not isinstance(value, Iterable)):
+        raise arg(_WHERE, name).type_problem("a list of cells (x, y)", value)
 
 
 def _tex_safe(text: str) -> str:
@@ -114,11 +124,19 @@ def _cells(
     cells: Iterable[Sequence[int]] | None, what: str, lo: Sequence[int], hi: Sequence[int]
 ) -> list[Cell]:
     out = []
+    a = arg(_WHERE, what + ("" if what == "start" else "s"))
     for cell in cells or ():
+        if (
+            isinstance(cell, str | bytes)
+            or not isinstance(cell, Sequence)
+            or len(cell) != 2
+            or not all(isinstance(c, int | np.integer) and not isinstance(c, bool) for c in cell)
+        ):
+            raise a.type_problem("a cell (x, y) of two integers", cell)
         x, y = int(cell[0]), int(cell[1])
         if not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]):
-            raise ValueError(
-                f"{what} {(x, y)} lies outside the spec's domain "
+            raise a.value_problem(
+                f"has the cell {(x, y)}, which lies outside the spec's domain "
                 f"[{lo[0]}, {hi[0]}] x [{lo[1]}, {hi[1]}]"
             )
         out.append((x, y))
@@ -139,6 +157,14 @@ def plot_potential(
     starred.  Panels share one colour scale.  Raises
     :class:`~sadsl.errors.NotApplicableError` unless the spec has two int variables.
     """
+    check_instance(
+        arg(_WHERE, "compiled"),
+        compiled,
+        CompiledSpec,
+        "a CompiledSpec",
+        "compile the spec first: sadsl.compile_spec(sadsl.load(path))",
+    )
+    _iterable_of_cells("walls", walls)
     row, col = grid_axes(compiled)
     _matplotlib()
     qs = _pick(compiled, locations)

@@ -1,44 +1,198 @@
-"""Atomic file output: write to a temporary file beside the target, then rename."""
+"""Safe file output: never destroy what is at the target path, never leave half a file.
+
+:func:`atomic_write_bytes` looks at what the path names before writing:
+
+* nothing (or a dangling symlink): a new file, written to a temporary file beside the
+  final name and renamed into place (so readers see all of it or nothing);
+* a regular file, possibly through symlinks (absolute, relative, chains): the *real*
+  file is replaced atomically, in its own directory, keeping its mode (and owner, where
+  allowed); the links stay links;
+* a character device or a FIFO (``/dev/null``, ``/dev/stdout``, a named pipe): written
+  directly, with no temporary file (a FIFO waits for its reader, as ``echo > fifo`` does);
+* anything else (a directory, a socket, a block device): refused.
+
+Every failure is an :class:`~sadsl.errors.OutputError` naming the path (a full disk, a
+read-only directory, ...), and the temporary file is removed on every exit path,
+including ``KeyboardInterrupt``.  Codes O001-O009: docs/errors.md.
+"""
 
 from __future__ import annotations
 
 import contextlib
-import errno
+import errno as errnos
 import os
+import stat
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+from ..errors import Diagnostic, OutputError
+
+__all__ = ["atomic_write_bytes", "atomic_write_text", "output_error", "resolve_output"]
+
+_MAX_LINKS = 40  # as the kernel's limit for one lookup
+
+# errno -> (code, what went wrong, how to fix it)
+_NO_SPACE = ("O003", "free some space, or write somewhere else")
+_DENIED = ("O004", "choose a writable place, or change its permissions")
+_BY_ERRNO: dict[int, tuple[str, str]] = {
+    errnos.ENOSPC: _NO_SPACE,
+    errnos.EDQUOT: ("O003", "free some space within your quota, or write somewhere else"),
+    errnos.EFBIG: ("O003", "the file is larger than this file system allows: write elsewhere"),
+    errnos.EIO: ("O003", "the device reported an I/O error: check it, or write elsewhere"),
+    errnos.EACCES: _DENIED,
+    errnos.EPERM: _DENIED,
+    errnos.EROFS: ("O004", "the file system is read-only: write somewhere else"),
+    errnos.EISDIR: ("O001", "name a file inside the directory, e.g. DIR/out.json"),
+    errnos.ENOTDIR: ("O005", "a component of the path is a file, not a directory"),
+    errnos.ELOOP: ("O006", "the path has a symbolic-link loop: fix or remove the links"),
+    errnos.ENOENT: ("O005", "create the directory first"),
+    errnos.ENAMETOOLONG: ("O005", "use a shorter name"),
+}
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that readers see either the old file or the whole new one."""
+def output_error(path: str | Path, exc: OSError | None, problem: str | None = None) -> OutputError:
+    """An :class:`OutputError` for ``path``: its code and hint follow ``exc.errno``."""
+    number = exc.errno if exc is not None else None
+    code, hint = _BY_ERRNO.get(number or 0, ("O009", "check the path and the device"))
+    if problem is None:
+        reason = (exc.strerror if exc is not None else None) or str(exc)
+        problem = f"cannot write {path}: {reason[:1].lower()}{reason[1:]}"
+    return OutputError(
+        [Diagnostic("error", code, problem, None, hint)], path=str(path), errno=number
+    )
+
+
+def _refuse(path: Path, code: str, what: str, hint: str) -> OutputError:
+    return OutputError(
+        [Diagnostic("error", code, f"cannot write {path}: it is {what}", None, hint)],
+        path=str(path),
+    )
+
+
+def _follow(path: Path) -> Path:
+    """Where writing through ``path`` creates a file: the end of its chain of symlinks."""
+    hops = 0
+    while True:
+        try:
+            info = os.lstat(path)
+        except FileNotFoundError:
+            return path
+        if not stat.S_ISLNK(info.st_mode):
+            return path
+        hops += 1
+        if hops > _MAX_LINKS:
+            raise output_error(path, OSError(errnos.ELOOP, os.strerror(errnos.ELOOP)))
+        path = path.parent / os.readlink(path)
+
+
+def resolve_output(path: str | Path) -> tuple[Path, os.stat_result | None]:
+    """The file that writing to ``path`` changes and what it is now (None: to be created).
+
+    Symlinks are followed (a dangling link gives the path it points at); directories,
+    sockets, block devices and other non-regular files are refused with an OutputError.
+    """
     target = Path(path)
-    if target.is_dir():
-        raise IsADirectoryError(errno.EISDIR, "is a directory", str(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
-        os.fchmod(fd, _mode_for(target))  # mkstemp makes 0600 files; keep the usual mode
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
+        info: os.stat_result | None = os.stat(target)  # follows links, as the kernel does
+    except FileNotFoundError:
+        info = None
+    except OSError as exc:
+        raise output_error(target, exc) from None
+    if info is None:
+        real = _follow(target)
+        if real != target and not real.parent.is_dir():
+            raise _refuse(
+                target,
+                "O005",
+                f"a symbolic link to {real}, whose directory does not exist",
+                f"create {real.parent}, or remove the link",
+            )
+        return real, None
+    mode = info.st_mode
+    if stat.S_ISDIR(mode):
+        raise _refuse(target, "O001", "a directory", "name a file inside it, e.g. DIR/out.json")
+    if stat.S_ISREG(mode):
+        return Path(os.path.realpath(target)), info
+    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+        return target, info  # written directly; the kernel follows /dev/stdout-like links
+    kind = (
+        "a socket"
+        if stat.S_ISSOCK(mode)
+        else ("a block device" if stat.S_ISBLK(mode) else "not a regular file")
+    )
+    raise _refuse(target, "O002", kind, "write to a regular file (or a FIFO, or /dev/null)")
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` safely (see the module docstring); returns the file written.
+
+    Raises :class:`~sadsl.errors.OutputError` (also an ``OSError``) naming the path.
+    """
+    target, info = resolve_output(path)
+    if info is not None and not stat.S_ISREG(info.st_mode):
+        _write_stream(target, data)
+        return target
+    if info is None and target == Path(path):
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise output_error(target, exc) from None
+    _replace(target, data, info)
+    return target
+
+
+def _write_stream(target: Path, data: bytes) -> None:
+    """A character device or FIFO: open it for writing (no truncation, no temp file)."""
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_NOCTTY)
+    except OSError as exc:
+        raise output_error(target, exc) from None
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view) :]
+    except OSError as exc:
+        raise output_error(target, exc) from None
+    finally:
+        os.close(fd)
+
+
+def _replace(target: Path, data: bytes, info: os.stat_result | None) -> None:
+    """Write a temporary file beside ``target``, flush it to disk, rename it over ``target``."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:
+        raise output_error(target, exc) from None
+    try:
+        try:
+            if info is not None:
+                with contextlib.suppress(OSError):  # keep the owner where we may (root)
+                    os.fchown(fd, info.st_uid, info.st_gid)
+            os.fchmod(fd, _mode_for(info))  # mkstemp makes 0600 files; keep the usual mode
+            with os.fdopen(fd, "wb") as fh:
+                fd = -1
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, target)
+        except OSError as exc:
+            raise output_error(target, exc) from None
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
+        if fd >= 0:
+            os.close(fd)
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
 
 
-def _mode_for(target: Path) -> int:
-    try:
-        return target.stat().st_mode & 0o777
-    except FileNotFoundError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+def _mode_for(info: os.stat_result | None) -> int:
+    if info is not None:
+        return stat.S_IMODE(info.st_mode)
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
 
 
-def atomic_write_text(path: str | Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode("utf-8"))
+def atomic_write_text(path: str | Path, text: str) -> Path:
+    """:func:`atomic_write_bytes` of ``text`` encoded as UTF-8."""
+    return atomic_write_bytes(path, text.encode("utf-8"))

@@ -1,0 +1,263 @@
+"""Compiled files on disk: the JSON layout, the ``.npz`` sidecar, :func:`save` and :func:`load`.
+
+Layout: indented JSON where every innermost array (a row of a dense table, the shape,
+the locations) and every object inside an array (an edge, a variable) is one line, so a
+4 x 25 x 25 table takes 100 lines rather than 2,500.  ``compact=True``: one line.
+
+Sidecar (``tables="npz"``): ``next`` and ``potential`` go to ``NAME.npz`` beside
+``NAME.json`` (numpy's format, ``allow_pickle=False``; deflated; byte-stable), and the JSON
+records ``"tables": {"file": "NAME.npz", "sha256": ...}`` in their place.  :func:`load`
+reads both, refuses a sidecar whose hash differs (C012), and validates everything like
+``CompiledSpec.from_dict`` (validate.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from ..errors import CompiledFileError, Diagnostic, SourceFile, Span
+from ..support.arguments import arg, check_choice, check_instance, check_path
+from ..support.outputs import atomic_write_bytes, atomic_write_text, output_error, resolve_output
+from .document import Problems
+from .tables import CompiledSpec
+from .validate import Tables, rebuild
+
+__all__ = ["TABLE_FORMATS", "dumps", "load", "loads", "npz_bytes", "save"]
+
+TABLE_FORMATS = ("json", "npz")
+TableFormat = Literal["json", "npz"]
+_ARRAYS = ("next", "potential")
+_STAMP = (1980, 1, 1, 0, 0, 0)  # zip entries carry a date; fix it so the bytes are stable
+
+
+# -- JSON ------------------------------------------------------------------------------------
+
+
+def _scalar(value: object) -> bool:
+    return not isinstance(value, dict | list)
+
+
+def _inline(value: object, in_list: bool) -> bool:
+    """One line: a scalar, an array of scalars, or an object of scalars inside an array."""
+    if isinstance(value, list):
+        return all(map(_scalar, value))
+    if isinstance(value, dict):
+        return not value or (in_list and all(map(_scalar, value.values())))
+    return True
+
+
+def _layout(value: Any, depth: int, in_list: bool, out: list[str]) -> None:
+    if _inline(value, in_list):
+        out.append(json.dumps(value))
+        return
+    inner = " " * (depth + 1)
+    if isinstance(value, dict):
+        out.append("{")
+        for i, (key, item) in enumerate(value.items()):
+            out.append(("\n" if i == 0 else ",\n") + inner + json.dumps(key) + ": ")
+            _layout(item, depth + 1, False, out)
+        out.append("\n" + " " * depth + "}")
+    else:
+        out.append("[")
+        for i, item in enumerate(value):
+            out.append(("\n" if i == 0 else ",\n") + inner)
+            _layout(item, depth + 1, True, out)
+        out.append("\n" + " " * depth + "]")
+
+
+def dumps(data: Mapping[str, Any], compact: bool = False) -> str:
+    """JSON text of a compiled document in the layout above (no trailing newline)."""
+    if compact:
+        return json.dumps(data)
+    out: list[str] = []
+    _layout(dict(data), 0, False, out)
+    return "".join(out)
+
+
+def _parse(text: str | bytes | bytearray, source: str) -> Any:
+    """``json.loads``, with a positioned C001 error instead of its exceptions."""
+    hint = "write it with sadsl compile, or CompiledSpec.to_json()"
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        span = Span(exc.lineno, exc.colno, exc.lineno, exc.colno + 1, SourceFile(source, exc.doc))
+        diag = Diagnostic("error", "C001", f"not valid JSON: {exc.msg}", span, hint)
+    except (ValueError, RecursionError) as exc:  # bad UTF-8, a 5,000-digit number, deep nesting
+        reason = "nested too deeply" if isinstance(exc, RecursionError) else str(exc)
+        diag = Diagnostic("error", "C001", f"not valid JSON: {reason}", None, hint)
+    raise CompiledFileError([diag], source=source)
+
+
+def loads(
+    text: str | bytes | bytearray,
+    source: str = "<compiled>",
+    *,
+    max_table_bytes: int | None = None,
+) -> CompiledSpec:
+    """Parse JSON text and :func:`~sadsl.compile.validate.rebuild` it (CompiledFileError)."""
+    check_instance(
+        arg("CompiledSpec.from_json", "text"), text, (str, bytes, bytearray), "JSON text"
+    )
+    return rebuild(_parse(text, source), source=source, max_table_bytes=max_table_bytes)
+
+
+# -- the .npz sidecar ------------------------------------------------------------------------
+
+
+def npz_bytes(arrays: Mapping[str, np.ndarray[Any, Any]]) -> bytes:
+    """An ``.npz`` archive of ``arrays`` whose bytes depend only on the arrays."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, arr in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=_STAMP)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.ascontiguousarray(arr), allow_pickle=False)
+    return buf.getvalue()
+
+
+def _sidecar_path(json_path: Path) -> Path:
+    side = (
+        json_path.with_suffix(".npz")
+        if json_path.suffix
+        else json_path.with_name(json_path.name + ".npz")
+    )
+    if side == json_path:
+        raise output_error(
+            json_path,
+            None,
+            f"cannot write {json_path}: a compiled file with "
+            "--tables npz needs a name that does not end in .npz",
+        )
+    return side
+
+
+def save(
+    compiled: CompiledSpec,
+    path: str | os.PathLike[str],
+    *,
+    tables: TableFormat = "json",
+    compact: bool = False,
+) -> list[Path]:
+    """Write ``compiled`` to ``path`` (and, with ``tables="npz"``, its sidecar); atomic.
+
+    Returns the files written (the sidecar first: it is written before the JSON that
+    names it, so a reader never finds a JSON without its tables).
+    """
+    check_instance(arg("CompiledSpec.save", "self"), compiled, CompiledSpec, "a CompiledSpec")
+    target = check_path(arg("CompiledSpec.save", "path"), path)
+    check_choice(arg("CompiledSpec.save", "tables"), tables, TABLE_FORMATS)
+    data = compiled.to_dict()
+    written = []
+    if tables == "npz" and compiled.dense:
+        real, info = resolve_output(target)
+        if info is not None and not real.is_file():
+            raise output_error(
+                target,
+                None,
+                f"cannot write {target}: --tables npz writes a "
+                "sidecar file beside the JSON, so it needs a regular file",
+            )
+        side = _sidecar_path(real)
+        assert compiled.next_table is not None and compiled.potential is not None
+        blob = npz_bytes({"next": compiled.next_table, "potential": compiled.potential})
+        written.append(atomic_write_bytes(side, blob))
+        del data["next"], data["potential"]
+        data["tables"] = {"file": side.name, "sha256": hashlib.sha256(blob).hexdigest()}
+    written.append(atomic_write_text(target, dumps(data, compact) + "\n"))
+    return written
+
+
+def _problem(source: str, field: str, code: str, message: str, hint: str) -> CompiledFileError:
+    p = Problems(source)
+    p.add(field, code, message, hint)
+    return p.error()
+
+
+def _read_sidecar(json_path: Path, record: Mapping[str, Any], shape: list[int]) -> Tables:
+    source = str(json_path)
+    name = record.get("file")
+    hint = "keep NAME.npz beside NAME.json (recompile with sadsl compile --tables npz)"
+    if not isinstance(name, str) or name in ("", ".", "..") or any(c in name for c in "/\\\0"):
+        raise _problem(
+            source,
+            "tables.file",
+            "C011",
+            f"the sidecar must be a file name beside the JSON, got {name!r}",
+            hint,
+        )
+    side = Path(os.path.realpath(json_path)).parent / name
+    try:
+        blob = side.read_bytes()
+    except OSError as exc:
+        raise _problem(
+            source,
+            "tables.file",
+            "C011",
+            f"cannot read the sidecar {side}: {exc.strerror or exc}",
+            hint,
+        ) from None
+    if hashlib.sha256(blob).hexdigest() != record.get("sha256"):
+        raise _problem(
+            source,
+            "tables.sha256",
+            "C012",
+            f"the sidecar {side} is not the one this file was written with (its sha256 differs)",
+            "copy the matching .npz, or recompile the spec",
+        )
+    cells = 1
+    for n in shape:
+        cells *= n
+    try:
+        with zipfile.ZipFile(io.BytesIO(blob)) as zf:
+            names = sorted(zf.namelist())
+            if names != [f"{a}.npy" for a in _ARRAYS]:
+                raise ValueError(f"it holds {names}, not next.npy and potential.npy")
+            out = []
+            for a in _ARRAYS:
+                if zf.getinfo(f"{a}.npy").file_size > cells * 8 + 4096:  # no zip bombs
+                    raise ValueError(f"{a}.npy is larger than the shape {shape} allows")
+                with zf.open(f"{a}.npy") as fh:
+                    out.append(np.lib.format.read_array(fh, allow_pickle=False))
+    except Exception as exc:  # untrusted bytes: zipfile, zlib and numpy raise many kinds
+        raise _problem(
+            source,
+            "tables.file",
+            "C011",
+            f"the sidecar {side} is not a valid table archive: {exc}",
+            hint,
+        ) from None
+    return out[0], out[1]
+
+
+def load(path: str | os.PathLike[str], *, max_table_bytes: int | None = None) -> CompiledSpec:
+    """Read a compiled file written by :func:`save` (or ``sadsl compile``), and its sidecar.
+
+    Everything is validated (validate.py); problems raise CompiledFileError naming the file
+    and the JSON path.
+    """
+    p = check_path(arg("CompiledSpec.load", "path"), path)
+    source = str(p)
+    try:
+        blob = p.read_bytes()
+    except OSError as exc:
+        raise _problem(
+            source, "", "C001", f"cannot read {p}: {exc.strerror or exc}", "check the path"
+        ) from None
+    data = _parse(blob, source)
+    tables = None
+    if isinstance(data, Mapping) and isinstance(data.get("tables"), Mapping):
+        shape = data.get("shape")
+        if isinstance(shape, list) and all(type(n) is int and n > 0 for n in shape):
+            tables = _read_sidecar(p, data["tables"], shape)
+    return rebuild(data, source=source, tables=tables, max_table_bytes=max_table_bytes)

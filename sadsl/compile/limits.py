@@ -1,0 +1,66 @@
+"""How large the dense tables may be: the cell limit of ``dense=None`` and the memory limit.
+
+Two numbers, both documented in docs/compiled-format.md:
+
+* :data:`DENSE_LIMIT` - ``dense=None`` (``--dense auto``) enumerates the domain, and keeps
+  the ``next``/``potential`` tables, when locations x cells is at most this;
+* :data:`TABLE_MEMORY_LIMIT` - whenever the domain is enumerated, the memory the tables
+  need is estimated first (:func:`table_bytes`) and compiling stops with E604 if the
+  estimate exceeds the limit (``max_table_bytes=``, ``--max-table-memory``), before
+  anything is allocated.
+
+>>> table_bytes(4, (25, 25))        # the sequential task: 4 locations on a 25 x 25 grid
+45000
+>>> from sadsl.support.sizes import format_bytes
+>>> format_bytes(table_bytes(2, (1_000_000_001, 1_000_000_001)))
+'45.1 EiB'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from ..errors import CompileError
+from ..support.sizes import format_bytes
+
+__all__ = ["DENSE_LIMIT", "TABLE_MEMORY_LIMIT", "check_table_memory", "table_bytes"]
+
+#: ``dense=None`` keeps the dense tables up to this many locations x cells.
+DENSE_LIMIT = 10_000_000
+#: The default largest estimate of :func:`table_bytes` that compiling accepts (2 GiB).
+TABLE_MEMORY_LIMIT = 2 * 2**30
+
+_TEMPORARIES = 4  # float64 grids alive at once while one location's row is computed
+
+
+def _index_bytes(n_locations: int) -> int:
+    return 2 if n_locations < 2**15 else 4
+
+
+def table_bytes(n_locations: int, shape: Sequence[int]) -> int:
+    """Peak bytes of building ``next`` and ``potential`` for a grid of ``shape``.
+
+    ``next`` (int16, or int32 from 2^15 locations) and ``potential`` (float64) have one
+    entry per location and cell; building a location's row needs a few more float64 grids.
+    """
+    cells = math.prod(shape)
+    return n_locations * cells * (_index_bytes(n_locations) + 8) + _TEMPORARIES * cells * 8
+
+
+def check_table_memory(n_locations: int, shape: Sequence[int], limit: int | None = None) -> None:
+    """Raise E604 if the dense tables of ``shape`` would need more than ``limit`` bytes."""
+    limit = TABLE_MEMORY_LIMIT if limit is None else limit
+    need = table_bytes(n_locations, shape)
+    if need <= limit:
+        return
+    grid = " x ".join(f"{s:,}" for s in shape) or "1"
+    raise CompileError.single(
+        "E604",
+        f"the dense tables would need about {format_bytes(need)} ({n_locations:,} locations "
+        f"x {grid} cells), more than the limit of {format_bytes(limit)}",
+        None,
+        "shrink the variables' domains, drop --dense yes (CompiledSpec.step and "
+        "potential_at evaluate the guards exactly), or raise the limit with "
+        "--max-table-memory (max_table_bytes= in Python)",
+    )
