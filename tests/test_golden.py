@@ -1,4 +1,5 @@
-"""Golden files: the compiled JSON of every spec in specs/ (``sadsl-compiled/1``).
+"""Golden files: the compiled JSON of every spec in specs/ (``sadsl-compiled/1``), byte for byte
+as ``sadsl compile SPEC -o OUT.json`` writes it (the layout of sadsl/compile/files.py).
 
 Regenerate after an intended change with ``python tests/test_golden.py --regen`` and
 review the diff.
@@ -6,13 +7,14 @@ review the diff.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import pytest
 
 import sadsl
+from sadsl.cli import main
+from sadsl.compile.files import dumps
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").rglob("*.sa"))
@@ -25,8 +27,7 @@ def golden_path(spec: Path) -> Path:
 
 
 def compiled_text(spec: Path) -> str:
-    compiled = sadsl.compile_spec(sadsl.load(spec))
-    return json.dumps(compiled.to_dict(), indent=1, sort_keys=True) + "\n"
+    return dumps(sadsl.compile_spec(sadsl.load(spec)).to_dict()) + "\n"
 
 
 @pytest.mark.parametrize("spec", SPECS, ids=[str(p.relative_to(ROOT / "specs")) for p in SPECS])
@@ -34,6 +35,12 @@ def test_compiled_json_matches_golden(spec: Path) -> None:
     golden = golden_path(spec)
     assert golden.is_file(), f"missing golden file; run: python {__file__} --regen"
     assert compiled_text(spec) == golden.read_text(), f"{spec.name}: compiled output changed"
+
+
+def test_sadsl_compile_writes_the_golden_bytes(tmp_path: Path) -> None:
+    spec = ROOT / "specs" / "sequential.sa"
+    assert main(["compile", str(spec), "-o", str(tmp_path / "out.json")]) == 0
+    assert (tmp_path / "out.json").read_text() == golden_path(spec).read_text()
 
 
 def test_every_golden_file_has_a_spec() -> None:

@@ -35,6 +35,7 @@ from sadsl.render import (
     save_figure,
     to_dot,
 )
+from sadsl.render.dot import PNG_DPI
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
@@ -388,6 +389,22 @@ def test_render_automaton(tmp_path: Path, spec: str, fmt: str) -> None:
     again = render(c, tmp_path / f"b.{fmt}", annotate=("eta", "phi_sym"))
     assert out.read_bytes() == again.read_bytes()  # byte-stable
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"a.{fmt}", f"b.{fmt}"]  # atomic
+
+
+def test_png_automata_are_print_resolution(tmp_path: Path) -> None:
+    need_dot()
+    c = compiled_of(SPECS / "sequential.sa")
+    annotate = ("eta", "phi_sym")
+    w96, h96 = png_size(render(c, tmp_path / "a.png", annotate=annotate, dpi=96).read_bytes())
+    w, h = png_size(render(c, tmp_path / "b.png", annotate=annotate).read_bytes())
+    assert PNG_DPI == 300
+    assert abs(w / w96 - 300 / 96) < 0.02 and abs(h / h96 - 300 / 96) < 0.05
+    assert w >= 2000  # the sequential automaton was 796 px wide at Graphviz's 96 dpi
+    again = render(c, tmp_path / "c.png", annotate=annotate)
+    assert again.read_bytes() == (tmp_path / "b.png").read_bytes()  # byte-stable
+    svg = render(c, tmp_path / "a.svg", annotate=annotate).read_bytes()
+    assert render(c, tmp_path / "b.svg", annotate=annotate, dpi=96).read_bytes() == svg
+    assert (tmp_path / "b.svg").read_text().count("dpi") == 0
 
 
 def test_render_dot_needs_no_graphviz(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -138,6 +138,8 @@ def _sidecar_path(json_path: Path) -> Path:
             None,
             f"cannot write {json_path}: a compiled file with "
             "--tables npz needs a name that does not end in .npz",
+            code="O007",
+            hint="name it NAME.json: its tables go to NAME.npz",
         )
     return side
 
@@ -167,6 +169,8 @@ def save(
                 None,
                 f"cannot write {target}: --tables npz writes a "
                 "sidecar file beside the JSON, so it needs a regular file",
+                code="O007",
+                hint="write to a file NAME.json (or drop --tables npz)",
             )
         side = _sidecar_path(real)
         assert compiled.next_table is not None and compiled.potential is not None

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..regions import Metric, Num, Point, Space
-from ..support.arguments import arg, check_index, check_number, describe
+from ..support.arguments import Arg, arg, check_index, check_number, describe
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_expr, format_number
 from .distances import RegionDistance
@@ -144,7 +144,7 @@ class CompiledSpec:
             raise a.type_problem("a mapping (variable -> value) or a sequence", valuation)
         pt: list[Num] = []
         for n, v, var in zip(names, values, self.space.variables, strict=True):
-            x = check_number(arg(where, f"valuation[{n!r}]"), v, integer=var.kind == "int")
+            x = check_number(Arg(f"{where}: valuation[{n!r}]"), v, integer=var.kind == "int")
             pt.append(x if isinstance(x, int | Fraction) else Fraction(x))
         if not self.space.in_domain(tuple(pt)):
             shown = ", ".join(f"{n} = {describe(v)}" for n, v in zip(names, values, strict=True))

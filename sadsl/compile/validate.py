@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..checks import checked_automaton
+from ..checks import analyse
 from ..errors import SadslError, SpecError, SpecSyntaxError
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_name
@@ -106,8 +106,12 @@ def _automaton(doc: Document, p: Problems) -> SymbolicAutomaton:
     lines.append(("locations", "}"))
     text = "\n".join(line for _f, line in lines) + "\n"
     try:
-        spec = parse(text, "<compiled>")
-        auto = checked_automaton(spec)
+        spec = parse(text, "<compiled>", check=False)
+        result = analyse(spec)  # once: parse(check=True) and checked_automaton would both run it
+        errors = [d for d in result.diagnostics if d.severity == "error"]
+        if errors or result.automaton is None:
+            raise SpecError(errors)
+        auto = result.automaton
     except (SpecSyntaxError, SpecError) as exc:
         _spec_problems(exc, lines, p)
         raise p.error() from None

@@ -164,7 +164,7 @@ def check_number(
     """
     kind = "an integer" if integer else "a number"
     wanted = _range_text(lo, hi, lo_open, hi_open)
-    fix = f"pass {kind} {wanted}" if wanted != "finite" else f"pass a finite {kind[2:]}"
+    fix = f"pass {kind} {wanted}" if wanted != "finite" else f"pass a finite {kind.split()[1]}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise a.type_problem(kind, value, fix)
     if integer and not isinstance(value, numbers.Integral):

@@ -50,10 +50,19 @@ _BY_ERRNO: dict[int, tuple[str, str]] = {
 }
 
 
-def output_error(path: str | Path, exc: OSError | None, problem: str | None = None) -> OutputError:
-    """An :class:`OutputError` for ``path``: its code and hint follow ``exc.errno``."""
+def output_error(
+    path: str | Path,
+    exc: OSError | None,
+    problem: str | None = None,
+    *,
+    code: str | None = None,
+    hint: str | None = None,
+) -> OutputError:
+    """An :class:`OutputError` for ``path``: its code and hint follow ``exc.errno`` (unless
+    given; callers that refuse a path for their own reasons pass ``exc=None``)."""
     number = exc.errno if exc is not None else None
-    code, hint = _BY_ERRNO.get(number or 0, ("O009", "check the path and the device"))
+    default_code, default_hint = _BY_ERRNO.get(number or 0, ("O009", "check the path"))
+    code, hint = code or default_code, hint or default_hint
     if problem is None:
         reason = (exc.strerror if exc is not None else None) or str(exc)
         problem = f"cannot write {path}: {reason[:1].lower()}{reason[1:]}"
