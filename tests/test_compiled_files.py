@@ -8,6 +8,7 @@ import hashlib
 import io
 import json
 import math
+import os
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -449,8 +450,11 @@ def test_npz_needs_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert "--tables npz writes a sidecar file: give -o OUT.json" in capsys.readouterr().err
     assert main(["compile", seq, "--tables", "npz", "-o", str(tmp_path / "x.npz")]) == 2
     assert "does not end in .npz" in capsys.readouterr().err
-    assert main(["compile", seq, "--tables", "npz", "-o", "/dev/null"]) == 2
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    assert main(["compile", seq, "--tables", "npz", "-o", str(fifo)]) == 2
     assert "needs a regular file" in capsys.readouterr().err
+    fifo.unlink()
     out = tmp_path / "thermo.json"  # no dense tables: nothing to put beside it
     assert (
         main(
@@ -558,3 +562,16 @@ def test_docs_state_the_limits_the_code_uses() -> None:
     errors = (ROOT / "docs" / "errors.md").read_text()
     for code in ("E603", "E604", "C001", "C010", "C090", "C091", "O001", "O003"):
         assert f"| {code} |" in errors, code
+
+
+def test_sadsl_schema_loads_no_numpy() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\nfrom sadsl.cli import main\nmain(['schema', 'compiled'])\n"
+        "print('NUMPY', 'numpy' in sys.modules, file=sys.stderr)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0 and "NUMPY False" in done.stderr, done.stderr
+    assert json.loads(done.stdout)["$id"] == "urn:sadsl:schema:compiled:1"

@@ -36,6 +36,22 @@ SEQ = str(ROOT / "specs" / "sequential.sa")
 ROOT_USER = os.geteuid() == 0
 
 
+def device(tmp_path: Path, name: str) -> Path:
+    """``/dev/NAME``, or, when we are root, a private node of the same device in tmp_path:
+    a regression that replaced the device by a file must not break the machine's own."""
+    real = Path("/dev") / name
+    if not real.exists():
+        pytest.skip(f"no {real}")
+    if not ROOT_USER:
+        return real  # an unprivileged user cannot replace it, whatever the code does
+    node = tmp_path / name
+    try:
+        os.mknod(node, stat.S_IFCHR | 0o666, os.stat(real).st_rdev)
+    except OSError:
+        pytest.skip("cannot make a device node here (and the real one is not risked)")
+    return node
+
+
 def leftovers(directory: Path) -> list[str]:
     return sorted(p.name for p in directory.iterdir() if p.name.endswith(".tmp"))
 
@@ -116,38 +132,56 @@ def test_compile_through_a_link(tmp_path: Path) -> None:
 # -- devices, FIFOs, other special files ---------------------------------------------------
 
 
-def test_dev_null_stays_a_device() -> None:
-    before = os.stat("/dev/null")
-    assert atomic_write_text("/dev/null", "x" * 10_000) == Path("/dev/null")
-    assert main(["compile", SEQ, "-o", "/dev/null"]) == 0
-    after = os.stat("/dev/null")
+def test_dev_null_stays_a_device(tmp_path: Path) -> None:
+    null = device(tmp_path, "null")
+    before = os.stat(null)
+    assert atomic_write_text(null, "x" * 10_000) == null
+    assert main(["compile", SEQ, "-o", str(null)]) == 0
+    after = os.stat(null)
     assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev
+    assert leftovers(tmp_path) == []
 
 
-@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
-def test_dev_full_is_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
+def test_dev_full_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    full = device(tmp_path, "full")
     with pytest.raises(OutputError) as info:
-        atomic_write_text("/dev/full", "x")
-    assert info.value.errno == errno.ENOSPC and info.value.path == "/dev/full"
-    assert main(["compile", SEQ, "-o", "/dev/full"]) == 2
+        atomic_write_text(full, "x")
+    assert info.value.errno == errno.ENOSPC and info.value.path == str(full)
+    assert main(["compile", SEQ, "-o", str(full)]) == 2
     text = capsys.readouterr().err
-    assert "error: cannot write /dev/full: no space left on device [O003]" in text
+    assert f"error: cannot write {full}: no space left on device [O003]" in text
     assert "Traceback" not in text
-    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+    assert stat.S_ISCHR(os.stat(full).st_mode)
 
 
-def test_dev_full_in_a_subprocess_exits_2_without_traceback() -> None:
-    if not Path("/dev/full").exists():
-        pytest.skip("no /dev/full")
+def test_dev_full_in_a_subprocess_exits_2_without_traceback(tmp_path: Path) -> None:
+    full = device(tmp_path, "full")
     done = subprocess.run(
-        [sys.executable, "-m", "sadsl", "compile", SEQ, "-o", "/dev/full"],
+        [sys.executable, "-m", "sadsl", "compile", SEQ, "-o", str(full)],
         capture_output=True,
         text=True,
         timeout=120,
     )
     assert done.returncode == 2
-    assert "/dev/full" in done.stderr and "[O003]" in done.stderr
+    assert str(full) in done.stderr and "[O003]" in done.stderr
     assert "Traceback" not in done.stderr
+    assert stat.S_ISCHR(os.stat(full).st_mode)
+
+
+def test_dev_stdout_appends_where_the_shell_says(tmp_path: Path) -> None:
+    log = tmp_path / "log.txt"
+    log.write_text("keep\n")
+    with open(log, "ab") as out:
+        done = subprocess.run(
+            [sys.executable, "-m", "sadsl", "compile", SEQ, "-o", "/dev/stdout"],
+            stdout=out,
+            stderr=subprocess.PIPE,
+            timeout=120,
+        )
+    assert done.returncode == 0, done.stderr
+    text = log.read_text()
+    assert text.startswith("keep\n{\n") and '"sadsl-compiled/1"' in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.txt"]
 
 
 def test_a_fifo_is_written_directly(tmp_path: Path) -> None:

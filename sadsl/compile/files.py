@@ -26,7 +26,13 @@ import numpy as np
 
 from ..errors import CompiledFileError, Diagnostic, SourceFile, Span
 from ..support.arguments import arg, check_choice, check_instance, check_path
-from ..support.outputs import atomic_write_bytes, atomic_write_text, output_error, resolve_output
+from ..support.outputs import (
+    atomic_write_bytes,
+    atomic_write_text,
+    is_stream,
+    output_error,
+    resolve_output,
+)
 from .document import Problems
 from .tables import CompiledSpec
 from .validate import Tables, rebuild
@@ -162,8 +168,7 @@ def save(
     data = compiled.to_dict()
     written = []
     if tables == "npz" and compiled.dense:
-        real, info = resolve_output(target)
-        if info is not None and not real.is_file():
+        if is_stream(target):
             raise output_error(
                 target,
                 None,
@@ -172,7 +177,7 @@ def save(
                 code="O007",
                 hint="write to a file NAME.json (or drop --tables npz)",
             )
-        side = _sidecar_path(real)
+        side = _sidecar_path(resolve_output(target)[0])
         assert compiled.next_table is not None and compiled.potential is not None
         blob = npz_bytes({"next": compiled.next_table, "potential": compiled.potential})
         written.append(atomic_write_bytes(side, blob))

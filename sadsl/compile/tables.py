@@ -123,35 +123,49 @@ class CompiledSpec:
 
     # -- evaluation on valuations -------------------------------------------------------------
     def _point(self, where: str, valuation: object) -> Point:
-        """The valuation as an exact point of the domain (ArgumentTypeError/ValueError)."""
-        a = arg(where, "valuation")
+        """The valuation as an exact point of the domain (ArgumentTypeError/ValueError).
+
+        Plain ints (and finite floats for real variables) take a fast path: this runs on
+        every step of a Gymnasium episode."""
         names = self.variables
         if isinstance(valuation, Mapping):
-            missing = [n for n in names if n not in valuation]
-            extra = sorted(str(k) for k in valuation if k not in names)
-            if missing or extra:
+            if len(valuation) != len(names) or any(n not in valuation for n in names):
+                missing = [n for n in names if n not in valuation]
+                extra = sorted(str(k) for k in valuation if k not in names)
                 parts = [f"lacks {', '.join(missing)}"] if missing else []
                 parts += [f"has unknown {', '.join(extra)}"] if extra else []
-                raise a.value_problem(
+                raise arg(where, "valuation").value_problem(
                     f"{' and '.join(parts)} (the variables are {', '.join(names) or 'none'})"
                 )
             values = [valuation[n] for n in names]
         elif isinstance(valuation, Sequence) and not isinstance(valuation, str | bytes):
             values = list(valuation)
             if len(values) != len(names):
-                raise a.value_problem(f"has {len(values)} values, the spec has {len(names)}")
+                raise arg(where, "valuation").value_problem(
+                    f"has {len(values)} values, the spec has {len(names)}"
+                )
         else:
-            raise a.type_problem("a mapping (variable -> value) or a sequence", valuation)
+            raise arg(where, "valuation").type_problem(
+                "a mapping (variable -> value) or a sequence", valuation
+            )
         pt: list[Num] = []
         for n, v, var in zip(names, values, self.space.variables, strict=True):
-            x = check_number(Arg(f"{where}: valuation[{n!r}]"), v, integer=var.kind == "int")
-            pt.append(x if isinstance(x, int | Fraction) else Fraction(x))
+            kind = type(v)
+            if kind is int:
+                pt.append(v)
+            elif kind is float and var.kind == "real" and math.isfinite(v):
+                pt.append(Fraction(v))
+            else:
+                x = check_number(Arg(f"{where}: valuation[{n!r}]"), v, integer=var.kind == "int")
+                pt.append(x if isinstance(x, int | Fraction) else Fraction(x))
         if not self.space.in_domain(tuple(pt)):
             shown = ", ".join(f"{n} = {describe(v)}" for n, v in zip(names, values, strict=True))
-            raise a.value_problem(f"{shown} is outside the domain")
+            raise arg(where, "valuation").value_problem(f"{shown} is outside the domain")
         return tuple(pt)
 
     def _location(self, where: str, q: object) -> int:
+        if type(q) is int and 0 <= q < self.n_locations:
+            return q
         return check_index(arg(where, "q"), q, self.n_locations, "location index")
 
     def step(self, q: int, valuation: Valuation) -> int:

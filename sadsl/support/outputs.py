@@ -7,8 +7,11 @@
 * a regular file, possibly through symlinks (absolute, relative, chains): the *real*
   file is replaced atomically, in its own directory, keeping its mode (and owner, where
   allowed); the links stay links;
-* a character device or a FIFO (``/dev/null``, ``/dev/stdout``, a named pipe): written
+* a character device or a FIFO (``/dev/null``, a terminal, a named pipe): written
   directly, with no temporary file (a FIFO waits for its reader, as ``echo > fifo`` does);
+* one of this process's open files (``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``,
+  ``/proc/self/fd/N``): written to that file descriptor, so ``-o /dev/stdout >> log``
+  appends to ``log`` as the shell asked, rather than replacing it;
 * anything else (a directory, a socket, a block device): refused.
 
 Every failure is an :class:`~sadsl.errors.OutputError` naming the path (a full disk, a
@@ -21,13 +24,21 @@ from __future__ import annotations
 import contextlib
 import errno as errnos
 import os
+import re
 import stat
+import sys
 import tempfile
 from pathlib import Path
 
 from ..errors import Diagnostic, OutputError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "output_error", "resolve_output"]
+__all__ = [
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "is_stream",
+    "output_error",
+    "resolve_output",
+]
 
 _MAX_LINKS = 40  # as the kernel's limit for one lookup
 
@@ -76,6 +87,25 @@ def _refuse(path: Path, code: str, what: str, hint: str) -> OutputError:
         [Diagnostic("error", code, f"cannot write {path}: it is {what}", None, hint)],
         path=str(path),
     )
+
+
+_FD_PATH = re.compile(r"/(?:proc/(self|\d+)/fd|dev/fd)/(\d+)")
+_STD = {"/dev/stdout": 1, "/dev/stderr": 2}
+
+
+def _own_fd(path: Path) -> int | None:
+    """The file descriptor of this process that ``path`` names (through links), if any."""
+    for _hop in range(_MAX_LINKS):
+        text = os.path.normpath(os.path.abspath(path))
+        if text in _STD:
+            return _STD[text]
+        m = _FD_PATH.fullmatch(text)
+        if m and m.group(1) in (None, "self", str(os.getpid())):
+            return int(m.group(2))
+        if not os.path.islink(path):
+            return None
+        path = path.parent / os.readlink(path)
+    return None
 
 
 def _follow(path: Path) -> Path:
@@ -132,11 +162,24 @@ def resolve_output(path: str | Path) -> tuple[Path, os.stat_result | None]:
     raise _refuse(target, "O002", kind, "write to a regular file (or a FIFO, or /dev/null)")
 
 
+def is_stream(path: str | Path) -> bool:
+    """Whether writing to ``path`` goes to a stream (one of our file descriptors, a
+    character device, a FIFO) rather than to a file that can have a file beside it."""
+    if _own_fd(Path(path)) is not None:
+        return True
+    _target, info = resolve_output(path)
+    return info is not None and not stat.S_ISREG(info.st_mode)
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` safely (see the module docstring); returns the file written.
 
     Raises :class:`~sadsl.errors.OutputError` (also an ``OSError``) naming the path.
     """
+    fd = _own_fd(Path(path))
+    if fd is not None:
+        _write_fd(Path(path), fd, data)
+        return Path(path)
     target, info = resolve_output(path)
     if info is not None and not stat.S_ISREG(info.st_mode):
         _write_stream(target, data)
@@ -148,6 +191,20 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
             raise output_error(target, exc) from None
     _replace(target, data, info)
     return target
+
+
+def _write_fd(target: Path, fd: int, data: bytes) -> None:
+    """Write to one of our own file descriptors, after what Python has buffered for it."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            if stream is not None and stream.fileno() == fd:
+                stream.flush()
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view) :]
+    except OSError as exc:
+        raise output_error(target, exc) from None
 
 
 def _write_stream(target: Path, data: bytes) -> None:
