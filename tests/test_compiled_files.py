@@ -559,9 +559,18 @@ def test_docs_state_the_limits_the_code_uses() -> None:
     doc = (ROOT / "docs" / "compiled-format.md").read_text()
     assert f"{DENSE_LIMIT:,}" in doc and "4·10^8" not in doc
     assert format_bytes(TABLE_MEMORY_LIMIT) in doc
+
+
+def test_every_c_o_and_e6_code_in_the_package_is_documented() -> None:
+    import re
+
     errors = (ROOT / "docs" / "errors.md").read_text()
-    for code in ("E603", "E604", "C001", "C010", "C090", "C091", "O001", "O003"):
-        assert f"| {code} |" in errors, code
+    documented = set(re.findall(r"^\| ([A-Z]\d{3}) \|", errors, re.MULTILINE))
+    emitted: set[str] = set()
+    for path in (ROOT / "sadsl").rglob("*.py"):
+        emitted |= set(re.findall(r'"([CO]\d{3}|E6\d\d)"', path.read_text(encoding="utf-8")))
+    assert {"C001", "C010", "C090", "C091", "O001", "O003", "E603", "E604"} <= emitted
+    assert emitted <= documented, sorted(emitted - documented)
 
 
 def test_sadsl_schema_loads_no_numpy() -> None:

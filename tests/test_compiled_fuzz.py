@@ -177,6 +177,28 @@ def test_mutated_documents_never_load_silently(
 
 
 @FUZZ
+@given(st.data(), st.sampled_from(["sequential", "examples__reach_avoid", "reach"]))
+def test_every_cell_of_the_tables_is_checked(data: st.DataObject, source: str) -> None:
+    """The random walk above rarely reaches a table cell: change one on purpose."""
+    doc = copy.deepcopy(SOURCES[source])
+    key = data.draw(st.sampled_from(["next", "potential"]))
+    shape = doc["shape"]
+    cell = [data.draw(st.integers(0, n - 1)) for n in shape]
+    row = doc[key]
+    for i in cell[:-1]:
+        row = row[i]
+    old = row[cell[-1]]
+    row[cell[-1]] = data.draw(_VALUE)
+    assume(not _same(row[cell[-1]], old))
+    try:
+        CompiledSpec.from_dict(doc)
+    except CompiledFileError as exc:
+        assert exc.fields[0].startswith(key), exc.fields
+        return
+    raise AssertionError(f"{key}{cell} = {row[cell[-1]]!r} (was {old!r}) loaded")
+
+
+@FUZZ
 @given(st.data(), st.integers(0, 20))
 def test_mutated_json_text_never_loads_silently(data: st.DataObject, cuts: int) -> None:
     text = json.dumps(SOURCES["examples__reach_avoid"])

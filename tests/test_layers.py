@@ -163,6 +163,7 @@ def test_import_rules(name: str, path: Path) -> None:
                 "gc",
                 "stat",
                 "numbers",
+                "sys",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"

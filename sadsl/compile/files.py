@@ -34,6 +34,7 @@ from ..support.outputs import (
     resolve_output,
 )
 from .document import Problems
+from .limits import check_table_memory
 from .tables import CompiledSpec
 from .validate import Tables, rebuild
 
@@ -267,6 +268,7 @@ def load(path: str | os.PathLike[str], *, max_table_bytes: int | None = None) ->
     tables = None
     if isinstance(data, Mapping) and isinstance(data.get("tables"), Mapping):
         shape = data.get("shape")
-        if isinstance(shape, list) and all(type(n) is int and n > 0 for n in shape):
+        if isinstance(shape, list) and shape and all(type(n) is int and n > 0 for n in shape):
+            check_table_memory(shape[0], shape[1:], max_table_bytes)  # before inflating it
             tables = _read_sidecar(p, data["tables"], shape)
     return rebuild(data, source=source, tables=tables, max_table_bytes=max_table_bytes)

@@ -62,6 +62,14 @@ def rebuild(
             "read the file with CompiledSpec.load(path), which reads the sidecar too",
         )
         raise p.error()
+    if doc.shape is not None and any(v["kind"] != "int" for v in doc.variables):
+        p.add(
+            "shape",
+            "C009",
+            "the file has dense tables but a real variable",
+            "dense tables exist only when every variable is an int: recompile the spec",
+        )
+        raise p.error()
     auto = _automaton(doc, p)
     given = _given_tables(doc, tables, p)
     p.raise_if_any()
