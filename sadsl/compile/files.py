@@ -166,9 +166,11 @@ def save(
     check_instance(arg("CompiledSpec.save", "self"), compiled, CompiledSpec, "a CompiledSpec")
     target = check_path(arg("CompiledSpec.save", "path"), path)
     check_choice(arg("CompiledSpec.save", "tables"), tables, TABLE_FORMATS)
-    data = compiled.to_dict()
+    check_instance(arg("CompiledSpec.save", "compact"), compact, bool, "True or False")
+    npz = tables == "npz" and compiled.dense
+    data = compiled.to_dict(tables=not npz)
     written = []
-    if tables == "npz" and compiled.dense:
+    if npz:
         if is_stream(target):
             raise output_error(
                 target,
@@ -182,7 +184,6 @@ def save(
         assert compiled.next_table is not None and compiled.potential is not None
         blob = npz_bytes({"next": compiled.next_table, "potential": compiled.potential})
         written.append(atomic_write_bytes(side, blob))
-        del data["next"], data["potential"]
         data["tables"] = {"file": side.name, "sha256": hashlib.sha256(blob).hexdigest()}
     written.append(atomic_write_text(target, dumps(data, compact) + "\n"))
     return written

@@ -188,8 +188,11 @@ class CompiledSpec:
         )
 
     # -- export -------------------------------------------------------------------------------
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data in the ``sadsl-compiled/1`` format (JSON-serialisable)."""
+    def to_dict(self, *, tables: bool = True) -> dict[str, Any]:
+        """Plain data in the ``sadsl-compiled/1`` format (JSON-serialisable).
+
+        ``tables=False`` leaves out ``next`` and ``potential`` (not ``shape``): what a file
+        with a ``.npz`` sidecar holds, without building the nested lists."""
         names = self.locations
         out: dict[str, Any] = {
             "format": FORMAT,
@@ -228,8 +231,9 @@ class CompiledSpec:
         }
         if self.next_table is not None and self.potential is not None:
             out["shape"] = list(self.next_table.shape)
-            out["next"] = _nested(self.next_table)
-            out["potential"] = _nested(self.potential)
+            if tables:
+                out["next"] = _nested(self.next_table)
+                out["potential"] = _nested(self.potential)
         return out
 
     def to_json(self, indent: int | None = None) -> str:

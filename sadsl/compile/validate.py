@@ -78,7 +78,7 @@ def rebuild(
         doc.name,
         metric=doc.metric,  # type: ignore[arg-type]
         region_distance=doc.region_distance,  # type: ignore[arg-type]
-        dense=doc.shape is not None or False,
+        dense=doc.shape is not None,
         max_table_bytes=max_table_bytes,
     )
     _compare(doc, fresh, given, p)
@@ -122,6 +122,8 @@ def _automaton(doc: Document, p: Problems) -> SymbolicAutomaton:
         auto = result.automaton
     except (SpecSyntaxError, SpecError) as exc:
         _spec_problems(exc, lines, p)
+        if not p.items:  # pragma: no cover - analyse gives no automaton only with errors
+            p.add("", "C008", "the spec described by the file is invalid")
         raise p.error() from None
     counts = (len(spec.variables), len(spec.regions), len(auto.locations), len(auto.edges))
     if counts != (len(doc.variables), len(doc.regions), len(doc.locations), len(doc.edges)):
