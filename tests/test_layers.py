@@ -176,6 +176,9 @@ def test_import_rules(name: str, path: Path) -> None:
                 "errno",
                 "tempfile",
                 "gc",
+                "stat",
+                "numbers",
+                "sys",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"

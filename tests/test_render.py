@@ -36,6 +36,7 @@ from sadsl.render import (
     save_figure,
     to_dot,
 )
+from sadsl.render.dot import PNG_DPI
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
@@ -230,7 +231,7 @@ def test_layout_switch() -> None:
     assert len(compact.ranks) == 4
     loops = [n["label"] for n in compact.locations().values() if "↻" in n["label"]]
     assert loops == ["q0\n↻ ¬A", "q1\n↻ ¬B", "q2\n↻ ¬C"]
-    with pytest.raises(ValueError, match="unknown layout"):
+    with pytest.raises(ValueError, match="'layout' must be one of 'auto', 'full', 'compact'"):
         to_dot(c, layout="huge")  # type: ignore[arg-type]
 
 
@@ -243,7 +244,7 @@ def test_annotations() -> None:
     assert edges[("n0", "n1")] == "goal\nΦsym = 0"
     assert edges[("n0", "n2")] == "lava\nΦsym = ∞"
     assert edges[("n0", "n0")] == "¬(goal ∨ lava)\nΦsym = 1"
-    with pytest.raises(ValueError, match="unknown annotation"):
+    with pytest.raises(ValueError, match=r"'annotate' \(an item\) must be one of 'eta', 'phi_sym'"):
         to_dot(c, annotate=["eta", "Phi"])
 
 
@@ -391,6 +392,22 @@ def test_render_automaton(tmp_path: Path, spec: str, fmt: str) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"a.{fmt}", f"b.{fmt}"]  # atomic
 
 
+def test_png_automata_are_print_resolution(tmp_path: Path) -> None:
+    need_dot()
+    c = compiled_of(SPECS / "sequential.sa")
+    annotate = ("eta", "phi_sym")
+    w96, h96 = png_size(render(c, tmp_path / "a.png", annotate=annotate, dpi=96).read_bytes())
+    w, h = png_size(render(c, tmp_path / "b.png", annotate=annotate).read_bytes())
+    assert PNG_DPI == 300
+    assert abs(w / w96 - 300 / 96) < 0.02 and abs(h / h96 - 300 / 96) < 0.05
+    assert w >= 2000  # the sequential automaton was 796 px wide at Graphviz's 96 dpi
+    again = render(c, tmp_path / "c.png", annotate=annotate)
+    assert again.read_bytes() == (tmp_path / "b.png").read_bytes()  # byte-stable
+    svg = render(c, tmp_path / "a.svg", annotate=annotate).read_bytes()
+    assert render(c, tmp_path / "b.svg", annotate=annotate, dpi=96).read_bytes() == svg
+    assert (tmp_path / "b.svg").read_text().count("dpi") == 0
+
+
 def test_render_dot_needs_no_graphviz(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("PATH", str(tmp_path / "nothing"))
     c = compiled_of(SPECS / "sequential.sa")
@@ -402,7 +419,7 @@ def test_render_dot_needs_no_graphviz(tmp_path: Path, monkeypatch: pytest.Monkey
     assert info.value.diagnostics[0].code == "E702"
     assert "apt-get install graphviz" in str(info.value)
     assert not (tmp_path / "a.svg").exists()
-    with pytest.raises(ValueError, match=r"use \.dot, \.svg, \.png or \.pdf"):
+    with pytest.raises(ValueError, match=r"drawn as \.dot, \.svg, \.png or \.pdf"):
         render(c, tmp_path / "a.jpg")
 
 
