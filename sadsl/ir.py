@@ -18,6 +18,8 @@ __all__ = [
     "Always",
     "And",
     "Automaton",
+    "AutomatonImport",
+    "Binding",
     "BoolConst",
     "Bounds",
     "CmpOp",
@@ -216,6 +218,29 @@ class Automaton:
 
 
 @dataclass(frozen=True, slots=True)
+class Binding:
+    """``AP = predicate``: the meaning of one atomic proposition of an imported automaton."""
+
+    ap: str
+    expr: Expr
+    span: Span | None = _span()
+    ap_span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class AutomatonImport:
+    """``automaton from "FILE.hoa" with a = ..., ...``: an automaton read from a HOA file.
+
+    ``path`` is relative to the spec file; sadsl.interop reads it (docs/interop.md).
+    """
+
+    path: str
+    bindings: tuple[Binding, ...]
+    span: Span | None = _span()
+    path_span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
 class Formula:
     """``formula expr`` -- a temporal objective, translated to an automaton by ``sadsl.logic``."""
 
@@ -230,7 +255,7 @@ class Spec:
     name: str | None
     variables: tuple[Variable, ...]
     regions: tuple[Region, ...]
-    body: Automaton | Formula | None
+    body: Automaton | Formula | AutomatonImport | None
     span: Span | None = _span()
     name_span: Span | None = _span()
 

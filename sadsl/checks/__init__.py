@@ -3,7 +3,8 @@
 ``analyse(spec)`` returns all diagnostics and, when there is no error, the checked
 :class:`~sadsl.symbolic.SymbolicAutomaton` (for a ``formula`` body: the translated one).
 The checks are split by concern: ``declarations`` (names, numbers, regions),
-``automaton`` (determinism, completeness, terminal acceptance), ``formula``.
+``automaton`` (determinism, completeness, terminal acceptance), ``formula``, ``imported``
+(``automaton from "FILE.hoa"``, read with ``read_hoa``: path -> (text, file name)).
 """
 
 from __future__ import annotations
@@ -12,12 +13,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..errors import Diagnostic, Span, SpecError
-from ..ir import Automaton, Formula, Spec
+from ..ir import Automaton, AutomatonImport, Formula, Spec
 from ..regions import Region, Space
 from ..support.perf import paused_gc
 from ..symbolic import SymbolicAutomaton
 from .base import MAX_NUMBER
-from .formula import FormulaChecks
+from .imported import HoaReader, ImportChecks
 
 __all__ = ["MAX_NUMBER", "Analysis", "analyse", "check", "checked_automaton"]
 
@@ -42,17 +43,20 @@ class Analysis:
 def analyse(
     spec: Spec,
     translate: Callable[[Formula, Space, dict[str, Region]], Automaton] | None = None,
+    *,
+    read_hoa: HoaReader | None = None,
 ) -> Analysis:
     """Check ``spec`` completely; see the module docstring."""
     with paused_gc():
-        return _analyse(spec, translate)
+        return _analyse(spec, translate, read_hoa)
 
 
 def _analyse(
     spec: Spec,
     translate: Callable[[Formula, Space, dict[str, Region]], Automaton] | None,
+    read_hoa: HoaReader | None,
 ) -> Analysis:
-    c = FormulaChecks(spec)
+    c = ImportChecks(spec)
     space = c.variables()
     env = c.regions(space)
     c.unused_regions()
@@ -67,6 +71,8 @@ def _analyse(
         )
     elif isinstance(body, Automaton):
         result = c.automaton(body, space, env)
+    elif isinstance(body, AutomatonImport):
+        result = c.imported(body, space, env, read_hoa)
     else:
         result = c.formula(body, space, env, translate)
     diags = tuple(sorted(c.diags, key=_order))

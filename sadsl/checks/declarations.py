@@ -8,6 +8,7 @@ from ..errors import Span
 from ..ir import (
     Always,
     Automaton,
+    AutomatonImport,
     Compare,
     Else,
     Eventually,
@@ -327,6 +328,8 @@ class DeclarationChecks(CheckerBase):
             exprs.extend(e.guard for e in body.edges if not isinstance(e.guard, Else))
         elif isinstance(body, Formula):
             exprs.append(body.expr)
+        elif isinstance(body, AutomatonImport):
+            exprs.extend(b.expr for b in body.bindings)
         for expr in exprs:
             for e in iter_subexprs(expr):
                 if isinstance(e, RegionRef):

@@ -9,6 +9,7 @@ from ..ir import (
     Always,
     And,
     Automaton,
+    AutomatonImport,
     BoolConst,
     Bounds,
     Compare,
@@ -202,6 +203,22 @@ def _automaton(a: Automaton) -> list[str]:
     return lines
 
 
+_LINE = 100  # an import whose bindings do not fit on one line gets one binding per line
+
+
+def _quoted(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _import(a: AutomatonImport) -> list[str]:
+    head = f"automaton from {_quoted(a.path)}"
+    binds = [f"{format_name(b.ap)} = {format_expr(b.expr)}" for b in a.bindings]
+    one = f"{head} with {', '.join(binds)}" if binds else head
+    if len(one) <= _LINE:
+        return [one]
+    return [f"{head} with", *(f"  {b}," for b in binds[:-1]), f"  {binds[-1]}"]
+
+
 def format_spec(spec: Spec) -> str:
     """The canonical text of a spec (comments are not kept)."""
     blocks: list[list[str]] = []
@@ -217,4 +234,6 @@ def format_spec(spec: Spec) -> str:
         blocks.append(_automaton(spec.body))
     elif isinstance(spec.body, Formula):
         blocks.append([f"formula {format_expr(spec.body.expr)}"])
+    elif isinstance(spec.body, AutomatonImport):
+        blocks.append(_import(spec.body))
     return "\n\n".join("\n".join(b) for b in blocks) + ("\n" if blocks else "")

@@ -19,6 +19,8 @@ from ..ir import (
     Always,
     And,
     Automaton,
+    AutomatonImport,
+    Binding,
     BoolConst,
     Bounds,
     CmpOp,
@@ -187,11 +189,28 @@ class _Builder:
             location_spans=tuple(n.span for n in locations or ()),
         )
 
+    def automaton_import(
+        self, keyword: Token, path: Token, bindings: tuple[Binding, ...] | None
+    ) -> AutomatonImport:
+        return AutomatonImport(
+            _UNESCAPE.sub(r"\1", str(path)[1:-1]),
+            bindings or (),
+            self.span(keyword, path, bindings or ()),
+            self.tok_span(path),
+        )
+
+    def bindings(self, *items: Binding) -> tuple[Binding, ...]:
+        return items
+
+    def binding(self, name: Token, expr: Expr) -> Binding:
+        n = self.name(name)
+        return Binding(str(n), expr, self.span(name, expr), n.span)
+
     def start(self, *items: Any) -> Spec:
         name: _Name | None = None
         variables: list[Variable] = []
         regions: list[Region] = []
-        body: Automaton | Formula | None = None
+        body: Automaton | Formula | AutomatonImport | None = None
         for item in items:
             if isinstance(item, tuple) and item and item[0] == "spec":
                 name = item[1]
@@ -199,7 +218,7 @@ class _Builder:
                 variables.extend(item)
             elif isinstance(item, Region):
                 regions.append(item)
-            elif isinstance(item, Automaton | Formula):
+            elif isinstance(item, Automaton | Formula | AutomatonImport):
                 body = item
         return Spec(
             name=None if name is None else str(name),

@@ -1,0 +1,26 @@
+"""Interoperability with the automata ecosystem: HOA v1 (Hanoi Omega-Automata) in and out.
+
+``to_hoa(compiled)`` writes a compiled spec as a deterministic, complete Büchi automaton;
+``from_hoa(text, bindings, declarations)`` reads one back as a spec, every atomic proposition
+bound to a predicate (docs/interop.md).  Inside a ``.sa`` file the same import is written
+``automaton from "FILE.hoa" with a = PREDICATE, ...``.  Loaded lazily: ``import sadsl`` does
+not read these modules.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .api import expand_import, from_hoa, to_hoa
+
+__all__ = ["expand_import", "from_hoa", "to_hoa"]
+
+
+def __getattr__(name: str) -> Any:
+    if name in __all__:
+        value = getattr(importlib.import_module("sadsl.interop.api"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'sadsl.interop' has no attribute {name!r}")
