@@ -3,7 +3,7 @@
 The pipeline, one stage per subpackage::
 
     .sa text --syntax--> ir --checks--> compile (eta, Phi_sym, Phi, tables)
-        --> render (Graphviz, heatmaps) / JSON export --> rl (grid worlds, Q-learning)
+        --> render (Graphviz, heatmaps) / JSON and HOA export --> rl (grid worlds, Q-learning)
 
 Heavy stages (numpy, matplotlib, ...) are imported on first use, so ``import sadsl`` and
 ``sadsl check`` stay light.
@@ -30,6 +30,7 @@ from .syntax import format_spec
 
 if TYPE_CHECKING:
     from .compile import CompiledSpec, compile_spec
+    from .interop import from_hoa, to_hoa
     from .render import plot_potential, render, save_figure, to_dot
     from .rl import load_task
     from .rl.solve import solve
@@ -53,6 +54,7 @@ __all__ = [
     "check",
     "compile_spec",
     "format_spec",
+    "from_hoa",
     "load",
     "load_task",
     "parse",
@@ -61,6 +63,7 @@ __all__ = [
     "save_figure",
     "solve",
     "to_dot",
+    "to_hoa",
     "train",
 ]
 
@@ -76,6 +79,8 @@ _LAZY = {
     "train": "sadsl.rl.train",
     "RunRecord": "sadsl.rl.train",
     "solve": "sadsl.rl.solve",
+    "to_hoa": "sadsl.interop",
+    "from_hoa": "sadsl.interop",
 }
 
 

@@ -4,6 +4,6 @@ Command modules import their stage inside ``run``, so building the parser (and
 ``sadsl --help``) loads neither numpy nor any optional package.
 """
 
-COMMANDS = ("check", "fmt", "compile", "viz", "solve", "train", "bench", "experiment")
+COMMANDS = ("check", "fmt", "compile", "export", "viz", "solve", "train", "bench", "experiment")
 
 __all__ = ["COMMANDS"]

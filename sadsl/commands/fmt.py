@@ -1,4 +1,5 @@
-"""``sadsl fmt FILE...``: the canonical form (``--expand``: a formula as its automaton)."""
+"""``sadsl fmt FILE...``: the canonical form (``--expand``: a formula or an imported HOA
+automaton as its explicit automaton)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     mode.add_argument("-w", "--write", action="store_true", help="rewrite the files in place")
     mode.add_argument("--check", action="store_true", help="fail if a file is not canonical")
     p.add_argument(
-        "--expand", action="store_true", help="replace a formula by its explicit automaton"
+        "--expand",
+        action="store_true",
+        help="replace a formula or 'automaton from FILE.hoa' by its explicit automaton",
     )
     p.set_defaults(func=run)
 
@@ -30,9 +33,10 @@ def run(args: argparse.Namespace) -> int:
     for path in args.files:
         spec = load_spec(path, check=args.expand)
         if args.expand:
+            from ..interop import expand_import
             from ..logic import expand_spec
 
-            spec = expand_spec(spec)
+            spec = expand_import(expand_spec(spec))
         text = format_spec(spec)
         if args.write:
             atomic_write_text(path, text)

@@ -13,9 +13,9 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .api import expand_import, from_hoa, to_hoa
+    from .api import expand_import, from_hoa, import_stub, to_hoa
 
-__all__ = ["expand_import", "from_hoa", "to_hoa"]
+__all__ = ["expand_import", "from_hoa", "import_stub", "to_hoa"]
 
 
 def __getattr__(name: str) -> Any:

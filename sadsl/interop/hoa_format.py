@@ -11,6 +11,7 @@ lists them in definition order, so that shared subformulas are evaluated once.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 
 from ..errors import Diagnostic, SourceFile, Span, SpecError
@@ -33,7 +34,7 @@ from ..syntax.hoa_model import (
 )
 from .hoa_rules import AcceptanceKind, HoaGraph, LabelRules, Transition
 
-__all__ = ["AcceptanceKind", "HoaGraph", "Transition", "acc_text", "read_graph"]
+__all__ = ["AcceptanceKind", "HoaGraph", "Transition", "acc_text", "read_graph", "unquote"]
 
 _REPEATABLE = (HoaStart, HoaAlias, HoaProperties)
 _HEADER_TEXT = {
@@ -47,6 +48,13 @@ _HEADER_TEXT = {
     "HoaName": "name:",
     "HoaProperties": "properties:",
 }
+
+
+def unquote(value: str) -> str:
+    """A header value as meant: a quoted string without its quotes and escapes."""
+    if len(value) >= 2 and value.startswith('"') and value.endswith('"'):
+        return re.sub(r"\\(.)", r"\1", value[1:-1], flags=re.DOTALL)
+    return value
 
 
 def acc_text(cond: Acceptance) -> str:

@@ -11,10 +11,19 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from ..errors import Span
-from ..ir import And, BoolConst, Expr, Not, Or
+from ..ir import And, BoolConst, CmpOp, Compare, Expr, Not, Or
 from ..regions import Region, RegionTooComplex, Space
 from ..syntax.hoa_model import Label, LabelAlias, LabelAnd, LabelAP, LabelConst, LabelNot, LabelOr
 from .hoa_rules import HoaGraph
+
+_COMPLEMENT: dict[CmpOp, CmpOp] = {
+    "<": ">=",
+    "<=": ">",
+    ">": "<=",
+    ">=": "<",
+    "==": "!=",
+    "!=": "==",
+}
 
 __all__ = ["LabelTooComplex", "alias_guards", "label_expr", "label_region", "label_regions"]
 
@@ -77,7 +86,10 @@ def label_expr(label: Label, aps: Sequence[Expr], aliases: Mapping[str, Expr]) -
         case LabelAlias(name):
             return aliases[name]
         case LabelNot(arg):
-            return Not(label_expr(arg, aps, aliases))
+            inner = label_expr(arg, aps, aliases)
+            if isinstance(inner, Compare):  # !(x >= 3) is x < 3, exactly (SEMANTICS.md D1.3)
+                return Compare(inner.var, _COMPLEMENT[inner.op], inner.value, inner.var_first)
+            return Not(inner)
         case LabelAnd(left, right):
             return And(label_expr(left, aps, aliases), label_expr(right, aps, aliases))
         case LabelOr(left, right):
