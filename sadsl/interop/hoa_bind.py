@@ -150,15 +150,16 @@ class _Binder:
         if not missing.empty:
             pt = witness(missing)
             assert pt is not None
-            what = "is not complete: no edge applies" if out else "has no edge that applies"
-            self.error(
-                "H106",
-                f"HOA state {s} {what} at {format_point(self.space, pt)}",
-                self.graph.state_spans[s],
-                "add the missing edges, e.g. to a rejecting sink (Spot: autfilt --complete), "
-                "or bind the atomic propositions so that this valuation cannot happen",
-                (f"there {self.letter(aps, pt)}",),
-            )
+            hint = "add the missing edges, e.g. to a rejecting sink (Spot: autfilt --complete)"
+            if out:
+                msg = f"HOA state {s} is not complete: no edge applies at "
+                msg += format_point(self.space, pt)
+                hint += ", or bind the atomic propositions so that this valuation cannot happen"
+                notes: tuple[str, ...] = (f"there {self.letter(aps, pt)}",)
+            else:
+                msg = f"HOA state {s} has no edge that applies anywhere (a dead end)"
+                notes = ()
+            self.error("H106", msg, self.graph.state_spans[s], hint, notes)
             ok = False
         return ok
 

@@ -164,7 +164,7 @@ class _Reader(LabelRules):
                 "add 'acc-name: Buchi' and 'Acceptance: 1 Inf(0)', and mark the accepting "
                 "states with {0}",
             )
-            return "none", 0, None, 0
+            return "none", 0, None, -1  # -1: no sets to check marks against
         acc = items[0]
         for s in _acc_sets(acc.condition):
             if s.kind not in ("Inf", "Fin"):

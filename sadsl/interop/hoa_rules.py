@@ -217,7 +217,7 @@ class LabelRules:
         for s in self.auto.states:
             for marks, span in ((s.marks, s.span), *((e.marks, e.span) for e in s.edges)):
                 for m in marks or ():
-                    if m >= n_sets:
+                    if m >= n_sets >= 0:
                         self.set_out_of_range(m, n_sets, span)
             state_acc = kind == "buchi" and number in (s.marks or ())
             if state_acc:

@@ -65,7 +65,7 @@ def terminal_problems(
         leaving = [(t, r) for t, r in live if t.src == s and t.dst not in acc]
         if not leaving:
             continue  # only incomplete: reported as H106
-        t, r = leaving[0]
+        t, r = min(leaving, key=lambda tr: tr[0].dst in graph.marked_states)
         pt = witness(r)
         assert pt is not None
         out.append(

@@ -18,7 +18,7 @@ from lark.exceptions import LarkError, UnexpectedInput
 from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
 from .hoa_messages import hoa_syntax_error
 from .hoa_model import HoaFile
-from .hoa_tree import MAX_HOA_DEPTH, MAX_INT_CHARS, HoaLimit, tree_to_hoa
+from .hoa_tree import MAX_HOA_DEPTH, HoaLimit, tree_to_hoa
 
 __all__ = ["HOA_GRAMMAR_FILE", "hoa_grammar_text", "make_hoa_parser", "parse_hoa"]
 
@@ -149,6 +149,6 @@ def parse_hoa(text: str, filename: str = "<hoa>") -> HoaFile:
             limit.line,
             limit.column,
             limit.width,
-            f"number longer than {MAX_INT_CHARS} digits",
-            "HOA numbers (states, propositions, sets) are below 2^31",
+            "number too large for HOA",
+            "HOA numbers (of states, propositions and sets) are below 2^31 = 2147483648",
         ) from None

@@ -43,10 +43,11 @@ from .hoa_model import (
     LabelOr,
 )
 
-__all__ = ["MAX_HOA_DEPTH", "MAX_INT_CHARS", "HoaLimit", "tree_to_hoa"]
+__all__ = ["MAX_HOA_DEPTH", "MAX_INT", "MAX_INT_CHARS", "HoaLimit", "tree_to_hoa"]
 
 MAX_HOA_DEPTH = 200
-MAX_INT_CHARS = 10  # HOA numbers are below 2^31: ten digits at most
+MAX_INT = 2**31  # HOA numbers are below 2^31
+MAX_INT_CHARS = 10
 _UNESCAPE = re.compile(r"\\(.)", re.DOTALL)
 
 
@@ -134,8 +135,8 @@ class _Builder:
             None if end is None else self.tok_span(end),
         )
 
-    def version(self, tok: Token, ident: Token) -> tuple[str, Span | None]:
-        return str(ident), self.span(tok, ident)
+    def version(self, tok: Token, *parts: Token) -> tuple[str, Span | None]:
+        return "".join(str(p) for p in parts), self.span(tok, *parts)
 
     def states_item(self, tok: Token, count: Token) -> HoaStates:
         return HoaStates(int(count), self.span(tok, count))
@@ -246,7 +247,9 @@ class _Builder:
             None if label is None else label[0],
             conj[0],
             None if acc is None else acc[0],
-            self.span(label, conj[1], acc),
+            self.span(
+                None if label is None else label[1], conj[1], None if acc is None else acc[1]
+            ),
         )
 
     def state(
@@ -264,12 +267,18 @@ class _Builder:
             None if name is None else self.text(name),
             None if acc is None else acc[0],
             edges,
-            self.span(tok, label, number, name, acc),
+            self.span(
+                tok,
+                None if label is None else label[1],
+                number,
+                name,
+                None if acc is None else acc[1],
+            ),
         )
 
 
 def tree_to_hoa(tree: Tree[Token], source: SourceFile) -> HoaFile:
-    """Transform bottom-up; raises :class:`HoaLimit` past MAX_HOA_DEPTH or MAX_INT_CHARS."""
+    """Transform bottom-up; raises :class:`HoaLimit` past MAX_HOA_DEPTH, or on a number >= MAX_INT."""
     builder = _Builder(source)
     results: dict[int, Any] = {}
     stack: list[tuple[Tree[Token], int, bool]] = [(tree, 0, False)]
@@ -283,7 +292,9 @@ def tree_to_hoa(tree: Tree[Token], source: SourceFile) -> HoaFile:
                 if isinstance(child, Tree):
                     stack.append((child, depth + 1, False))
                 elif (
-                    isinstance(child, Token) and child.type == "INT" and len(child) > MAX_INT_CHARS
+                    isinstance(child, Token)
+                    and child.type == "INT"
+                    and (len(child) > MAX_INT_CHARS or int(child) >= MAX_INT)
                 ):
                     raise HoaLimit("number", child)
             continue
