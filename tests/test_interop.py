@@ -230,8 +230,11 @@ def test_from_hoa_takes_ir_predicates_and_reports_every_problem() -> None:
     with pytest.raises(SpecError) as info:
         from_hoa(SPOT_FA.replace("Inf(0)", "Fin(0)"), {"a": "x >= 1"}, "var x : int [0, 9]")
     assert [d.code for d in info.value.diagnostics] == ["H019"]
-    with pytest.raises(SpecSyntaxError):
+    with pytest.raises(SpecError) as info:
         from_hoa("HOA: v1 --BODY--", {}, "")
+    assert [d.code for d in info.value.diagnostics] == ["H003"]
+    with pytest.raises(SpecSyntaxError):  # the predicates are .sa text
+        from_hoa(SPOT_FA, {"a": "x >=="}, "var x : int [0, 9]")
 
 
 def test_to_hoa_of_a_symbolic_automaton_and_the_public_names() -> None:

@@ -96,7 +96,8 @@ def from_hoa(
     ``bindings`` maps every atomic proposition (by name) to a predicate over the variables
     and regions of ``declarations`` (``.sa`` lines: ``var ...`` and ``region ...``), as text
     or IR.  The spec is checked like ``automaton from "FILE" with ...`` and returned with the
-    explicit automaton; raises SpecError (SpecSyntaxError for bad text) listing every error.
+    explicit automaton.  Raises SpecError listing every error (those of the HOA text too), or
+    SpecSyntaxError when the declarations or a predicate is not valid ``.sa`` text.
     """
     from ..api import parse
 
