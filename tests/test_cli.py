@@ -36,7 +36,10 @@ def test_no_command_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None
     assert main([]) == 2
 
 
-@pytest.mark.parametrize("argv", [["--help"], ["check", "specs/sequential.sa"]])
+@pytest.mark.parametrize(
+    "argv",
+    [["--help"], ["check", "specs/sequential.sa"], ["check", "tests/hoa/good/spot_a_until_b.sa"]],
+)
 def test_light_commands_import_no_heavy_package(argv: list[str]) -> None:
     code = (
         "import sys\nfrom sadsl.cli import main\n"

@@ -3,7 +3,7 @@
     text -> syntax -> ir -> checks -> compile -> {render, export, rl}
 
 ``ir``, ``regions`` and ``errors`` know nothing of lark, numpy, graphviz or RL; only
-``syntax/parser.py`` and ``syntax/messages.py`` / ``transformer.py`` touch lark; ``rl``
+``syntax/`` touches lark (the ``.sa`` and the HOA parsers); ``rl``
 never imports ``render`` or ``gym``; heavy optional packages are imported lazily.
 """
 
@@ -56,6 +56,16 @@ FORBIDDEN: dict[str, set[str]] = {
     "sadsl.compile": {"sadsl.rl", "sadsl.render", "sadsl.gym"},
     "sadsl.render": {"sadsl.gym"},
     "sadsl.rl": {"sadsl.render", "sadsl.gym", "sadsl.experiments"},
+    # HOA in and out: reading (parse, format rules, binding) sits below the checks, which call
+    # it; only the public api (from_hoa, to_hoa) and the writer reach the checks or logic.
+    "sadsl.interop": {"sadsl.rl", "sadsl.render", "sadsl.gym", "sadsl.experiments"},
+    "sadsl.interop.hoa_format": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
+    "sadsl.interop.hoa_rules": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
+    "sadsl.interop.hoa_labels": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
+    "sadsl.interop.hoa_bind": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
+    "sadsl.interop.hoa_terminal": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
+    "sadsl.interop.hoa_atoms": {"sadsl.checks", "sadsl.compile"},
+    "sadsl.interop.hoa_write": {"sadsl.checks", "sadsl.compile"},
     "sadsl.support": {
         "sadsl.ir",
         "sadsl.syntax",
@@ -75,6 +85,7 @@ THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per 
     "sadsl.checks": set(),
     "sadsl.logic": set(),
     "sadsl.syntax": {"lark"},
+    "sadsl.interop": set(),
     "sadsl.support": set(),
 }
 HEAVY = {"matplotlib", "gymnasium", "graphviz", "numba", "tqdm"}

@@ -18,9 +18,10 @@ from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_name
 from .formula import FormulaChecks
 
-__all__ = ["HoaReader", "ImportChecks", "read_hoa_file"]
+__all__ = ["MAX_HOA_BYTES", "HoaReader", "ImportChecks", "read_hoa_file"]
 
 HoaReader = Callable[[str], tuple[str, str]]  # path as written -> (text, file name)
+MAX_HOA_BYTES = 64 * 2**20
 
 
 def read_hoa_file(spec_file: str | None) -> HoaReader:
@@ -29,6 +30,10 @@ def read_hoa_file(spec_file: str | None) -> HoaReader:
 
     def read(path: str) -> tuple[str, str]:
         target = base / path
+        if target.exists() and not target.is_file():
+            raise OSError(f"{target} is not a regular file")
+        if target.exists() and target.stat().st_size > MAX_HOA_BYTES:
+            raise OSError(f"it is larger than {MAX_HOA_BYTES // 2**20} MiB")
         data = target.read_bytes()
         text = data.decode("utf-8")  # UnicodeDecodeError is a ValueError
         return text, str(target)

@@ -278,7 +278,7 @@ class _Builder:
 
 
 def tree_to_hoa(tree: Tree[Token], source: SourceFile) -> HoaFile:
-    """Transform bottom-up; raises :class:`HoaLimit` past MAX_HOA_DEPTH, or on a number >= MAX_INT."""
+    """Transform bottom-up; raises HoaLimit past MAX_HOA_DEPTH or on a number >= MAX_INT."""
     builder = _Builder(source)
     results: dict[int, Any] = {}
     stack: list[tuple[Tree[Token], int, bool]] = [(tree, 0, False)]
