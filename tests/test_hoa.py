@@ -230,11 +230,14 @@ def _emitted_codes() -> set[str]:
     return found
 
 
+NOT_IN_CORPUS = {"H112": "an export error (sadsl export); see test_interop.py"}
+
+
 def test_every_h_code_has_a_corpus_case_and_an_entry_in_the_catalogue() -> None:
     emitted = _emitted_codes()
     assert len(emitted) >= 30, sorted(emitted)
     shown = {c for n in BAD_CASES for c in CODE.findall(_expected(n))}
-    assert emitted - shown == set(), "codes with no corpus case"
+    assert emitted - shown == set(NOT_IN_CORPUS), "codes with no corpus case"
     catalogue = (ROOT / "docs" / "errors.md").read_text(encoding="utf-8")
     documented = set(re.findall(r"^\| (H\d{3}) \|", catalogue, re.MULTILINE))
     assert documented == emitted

@@ -263,3 +263,47 @@ def test_long_bindings_get_one_line_each() -> None:
     text = format_spec(spec)
     assert 'automaton from "f.hoa" with\n  near0 = x >= 0 & x <= 9,\n' in text
     assert parse(text) == spec
+
+
+def _many_comparisons(n: int, independent: bool) -> str:
+    """A spec whose guard compares ``n`` times (one variable, or n independent ones)."""
+    if independent:
+        decls = "".join(f"var v{i} : int [0, 1]\n" for i in range(n))
+        guard = " | ".join(f"v{i} == 1" for i in range(n))
+    else:
+        decls = "var x : int [0, 20]\n"
+        guard = " | ".join(f"x == {i}" for i in range(n))
+    return decls + (
+        f"automaton {{\n  initial q0\n  accepting q1\n  q0 -> q1 on {guard}\n"
+        "  q0 -> q0 on else\n  q1 -> q1 on true\n}\n"
+    )
+
+
+def test_export_with_many_propositions_is_exact_on_possible_letters() -> None:
+    """Past 12 APs the labels are not made a partition of every valuation (and the header
+    does not claim it), but they still agree with the automaton on every possible letter."""
+    c = sadsl.compile_spec(parse(_many_comparisons(13, independent=False)))
+    text = to_hoa(c)
+    assert "AP: 13" in text and "deterministic" not in text
+    graph = read_graph(parse_hoa(text))
+    auto = c.automaton
+    exprs, _ = atom_exprs([e.guard for e in auto.edges], auto.region_exprs)
+    regions = [region_of(e, auto.space, auto.regions) for e in exprs]
+    for _, point in letters(regions, auto.space):
+        for q in range(c.n_locations):
+            hoa = {
+                t.dst
+                for t in graph.transitions
+                if t.src == q and contains(label_region(t.label, regions, {}, auto.space), point)
+            }
+            assert hoa == {auto.step(q, point)}
+
+
+def test_export_refuses_too_many_valuations(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    spec = tmp_path / "wide.sa"
+    spec.write_text(_many_comparisons(13, independent=True))
+    assert main(["export", str(spec)]) == 1
+    err = capsys.readouterr().err
+    assert "[H112]" in err and "more than 4096 possible valuations" in err

@@ -18,12 +18,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from fractions import Fraction
 
+from ..errors import CompileError, Diagnostic
 from ..ir import Expr, RegionRef, iter_subexprs
 from ..logic.guards import Cube, cover
 from ..regions import region_of
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_expr, format_number
-from .hoa_atoms import ap_name, atom_exprs, letters
+from .hoa_atoms import ExportTooLarge, ap_name, atom_exprs, letters
 
 __all__ = ["EXACT_APS", "hoa_string", "write_hoa"]
 
@@ -80,7 +81,21 @@ def write_hoa(auto: SymbolicAutomaton, name: str | None = None, version: str = "
     space = auto.space
     exprs, _ = atom_exprs([e.guard for e in auto.edges], auto.region_exprs)
     regions = [region_of(e, space, auto.regions) for e in exprs]
-    lets = letters(regions, space)
+    try:
+        lets = letters(regions, space)
+    except ExportTooLarge as err:
+        raise CompileError(
+            [
+                Diagnostic(
+                    "error",
+                    "H112",
+                    f"cannot export {name or 'the automaton'} to HOA: {err}",
+                    None,
+                    "name the predicates as regions and use the regions in the guards: the "
+                    "export then has one atomic proposition per region",
+                )
+            ]
+        ) from None
     n = len(exprs)
     possible = [m for m, _ in lets]
     acc = sorted(auto.accepting)
