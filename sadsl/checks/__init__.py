@@ -75,7 +75,10 @@ def _analyse(
         result = c.imported(body, space, env, read_hoa)
     else:
         result = c.formula(body, space, env, translate)
-    diags = tuple(sorted(c.diags, key=_order))
+    own = spec.span.source if spec.span is not None else None
+    diags = tuple(
+        sorted(c.diags, key=lambda d: (d.span is not None and d.span.source is not own, *_order(d)))
+    )
     return Analysis(diags, result if not c.has_errors else None, space)
 
 

@@ -16,6 +16,7 @@ staying outside them, i.e. no reachable cycle outside the accepting states has a
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping, Sequence
 
 from ..errors import Diagnostic, Span
@@ -60,8 +61,6 @@ class _Binder:
 
     # -- bindings -------------------------------------------------------------------------------
     def bindings(self, bindings: Sequence[Binding], where: Span | None) -> bool:
-        import difflib
-
         aps = self.graph.aps
         seen: dict[str, Span | None] = {}
         ok = True
