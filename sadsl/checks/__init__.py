@@ -3,7 +3,8 @@
 ``analyse(spec)`` returns all diagnostics and, when there is no error, the checked
 :class:`~sadsl.symbolic.SymbolicAutomaton` (for a ``formula`` body: the translated one).
 The checks are split by concern: ``declarations`` (names, numbers, regions),
-``automaton`` (determinism, completeness, terminal acceptance), ``formula``.
+``automaton`` (determinism, completeness, terminal acceptance), ``formula``, ``imported``
+(``automaton from "FILE.hoa"``, read with ``read_hoa``: path -> (text, file name)).
 """
 
 from __future__ import annotations
@@ -12,12 +13,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..errors import Diagnostic, Span, SpecError
-from ..ir import Automaton, Formula, Spec
+from ..ir import Automaton, AutomatonImport, Formula, Spec
 from ..regions import Region, Space
 from ..support.perf import paused_gc
 from ..symbolic import SymbolicAutomaton
 from .base import MAX_NUMBER
-from .formula import FormulaChecks
+from .imported import HoaReader, ImportChecks
 
 __all__ = ["MAX_NUMBER", "Analysis", "analyse", "check", "checked_automaton"]
 
@@ -39,34 +40,38 @@ class Analysis:
         return not self.errors
 
 
-_RECENT: list[tuple[Spec, object, Analysis]] = []  # the last analyses, by identity
+_RECENT: list[tuple[Spec, object, object, Analysis]] = []  # the last analyses, by identity
 _KEEP = 4
 
 
 def analyse(
     spec: Spec,
     translate: Callable[[Formula, Space, dict[str, Region]], Automaton] | None = None,
+    *,
+    read_hoa: HoaReader | None = None,
 ) -> Analysis:
     """Check ``spec`` completely; see the module docstring.
 
     The IR is immutable, so the analysis of the very same spec object is reused: loading
     a spec and then compiling it checks it once.
     """
-    for seen, how, result in _RECENT:
-        if seen is spec and how is translate:
+    for seen, how, reader, result in _RECENT:
+        if seen is spec and how is translate and reader is read_hoa:
             return result
     with paused_gc():
-        result = _analyse(spec, translate)
-    _RECENT.insert(0, (spec, translate, result))
-    del _RECENT[_KEEP:]
+        result = _analyse(spec, translate, read_hoa)
+    if not isinstance(spec.body, AutomatonImport):  # the imported file may change
+        _RECENT.insert(0, (spec, translate, read_hoa, result))
+        del _RECENT[_KEEP:]
     return result
 
 
 def _analyse(
     spec: Spec,
     translate: Callable[[Formula, Space, dict[str, Region]], Automaton] | None,
+    read_hoa: HoaReader | None,
 ) -> Analysis:
-    c = FormulaChecks(spec)
+    c = ImportChecks(spec)
     space = c.variables()
     env = c.regions(space)
     c.unused_regions()
@@ -81,9 +86,14 @@ def _analyse(
         )
     elif isinstance(body, Automaton):
         result = c.automaton(body, space, env)
+    elif isinstance(body, AutomatonImport):
+        result = c.imported(body, space, env, read_hoa)
     else:
         result = c.formula(body, space, env, translate)
-    diags = tuple(sorted(c.diags, key=_order))
+    own = spec.span.source if spec.span is not None else None
+    diags = tuple(
+        sorted(c.diags, key=lambda d: (d.span is not None and d.span.source is not own, *_order(d)))
+    )
     return Analysis(diags, result if not c.has_errors else None, space)
 
 
