@@ -21,7 +21,8 @@ import pytest
 import sadsl
 from sadsl.cli import main
 from sadsl.compile import DENSE_LIMIT, CompiledSpec
-from sadsl.compile.files import dumps, npz_bytes
+from sadsl.compile.files import npz_bytes
+from sadsl.compile.layout import dumps
 from sadsl.compile.limits import TABLE_MEMORY_LIMIT, table_bytes
 from sadsl.errors import CompiledFileError, CompileError
 from sadsl.schemas import schema, schema_text

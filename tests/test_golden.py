@@ -14,7 +14,7 @@ import pytest
 
 import sadsl
 from sadsl.cli import main
-from sadsl.compile.files import dumps
+from sadsl.compile.layout import dumps
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").rglob("*.sa"))

@@ -52,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
-    from ..compile.files import dumps
+    from ..compile.layout import dumps
     from ..support.arguments import Arg
     from ..support.sizes import parse_size
 

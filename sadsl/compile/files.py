@@ -1,8 +1,9 @@
-"""Compiled files on disk: the JSON layout, the ``.npz`` sidecar, :func:`save` and :func:`load`.
+"""Compiled files on disk: the ``.npz`` sidecar, :func:`save`, :func:`load`, :func:`loads`.
 
-Layout: indented JSON where every innermost array (a row of a dense table, the shape,
-the locations) and every object inside an array (an edge, a variable) is one line, so a
-4 x 25 x 25 table takes 100 lines rather than 2,500.  ``compact=True``: one line.
+The JSON layout is :mod:`sadsl.compile.layout`.  Reading a file recompiles its automaton
+(validate.py), which needs the compiler that builds a :class:`CompiledSpec`; so the
+record's file methods (``save``, ``load``, ``from_dict``, ``from_json``) are bound here,
+when :mod:`sadsl.compile` is imported, instead of importing this module from the record.
 
 Sidecar (``tables="npz"``): ``next`` and ``potential`` go to ``NAME.npz`` beside
 ``NAME.json`` (numpy's format, ``allow_pickle=False``; deflated; byte-stable), and the JSON
@@ -34,60 +35,17 @@ from ..support.outputs import (
     resolve_output,
 )
 from .document import Problems
+from .layout import dumps
 from .limits import check_table_memory
 from .tables import CompiledSpec
 from .validate import Tables, rebuild
 
-__all__ = ["TABLE_FORMATS", "dumps", "load", "loads", "npz_bytes", "save"]
+__all__ = ["TABLE_FORMATS", "from_dict", "load", "loads", "npz_bytes", "save"]
 
 TABLE_FORMATS = ("json", "npz")
 TableFormat = Literal["json", "npz"]
 _ARRAYS = ("next", "potential")
 _STAMP = (1980, 1, 1, 0, 0, 0)  # zip entries carry a date; fix it so the bytes are stable
-
-
-# -- JSON ------------------------------------------------------------------------------------
-
-
-def _scalar(value: object) -> bool:
-    return not isinstance(value, dict | list)
-
-
-def _inline(value: object, in_list: bool) -> bool:
-    """One line: a scalar, an array of scalars, or an object of scalars inside an array."""
-    if isinstance(value, list):
-        return all(map(_scalar, value))
-    if isinstance(value, dict):
-        return not value or (in_list and all(map(_scalar, value.values())))
-    return True
-
-
-def _layout(value: Any, depth: int, in_list: bool, out: list[str]) -> None:
-    if _inline(value, in_list):
-        out.append(json.dumps(value))
-        return
-    inner = " " * (depth + 1)
-    if isinstance(value, dict):
-        out.append("{")
-        for i, (key, item) in enumerate(value.items()):
-            out.append(("\n" if i == 0 else ",\n") + inner + json.dumps(key) + ": ")
-            _layout(item, depth + 1, False, out)
-        out.append("\n" + " " * depth + "}")
-    else:
-        out.append("[")
-        for i, item in enumerate(value):
-            out.append(("\n" if i == 0 else ",\n") + inner)
-            _layout(item, depth + 1, True, out)
-        out.append("\n" + " " * depth + "]")
-
-
-def dumps(data: Mapping[str, Any], compact: bool = False) -> str:
-    """JSON text of a compiled document in the layout above (no trailing newline)."""
-    if compact:
-        return json.dumps(data)
-    out: list[str] = []
-    _layout(dict(data), 0, False, out)
-    return "".join(out)
 
 
 def _parse(text: str | bytes | bytearray, source: str) -> Any:
@@ -273,3 +231,17 @@ def load(path: str | os.PathLike[str], *, max_table_bytes: int | None = None) ->
             check_table_memory(shape[0], shape[1:], max_table_bytes)  # before inflating it
             tables = _read_sidecar(p, data["tables"], shape)
     return rebuild(data, source=source, tables=tables, max_table_bytes=max_table_bytes)
+
+
+def from_dict(data: Mapping[str, Any], *, max_table_bytes: int | None = None) -> CompiledSpec:
+    """Rebuild from :meth:`CompiledSpec.to_dict` output, checking every field
+    (CompiledFileError): the guards are re-parsed and re-checked and every number is
+    recomputed and compared (validate.py); a problem is reported at its JSON path
+    (``edges[3].phi_sym``)."""
+    return rebuild(data, max_table_bytes=max_table_bytes)
+
+
+CompiledSpec.save = save
+CompiledSpec.load = staticmethod(load)
+CompiledSpec.from_dict = staticmethod(from_dict)
+CompiledSpec.from_json = staticmethod(loads)

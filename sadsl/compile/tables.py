@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import json
 import math
-import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +31,7 @@ from ..support.arguments import Arg, arg, check_index, check_number, describe
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_expr, format_number
 from .distances import RegionDistance
+from .layout import dumps
 from .potential import potential_at
 
 __all__ = ["FORMAT", "CompiledSpec", "Valuation"]
@@ -237,54 +237,20 @@ class CompiledSpec:
         return out
 
     def to_json(self, indent: int | None = None) -> str:
-        """JSON text: ``indent=1`` is the layout ``sadsl compile`` writes (files.py: each
+        """JSON text: ``indent=1`` is the layout ``sadsl compile`` writes (layout.py: each
         table row on one line), ``None`` one line, another int ``json.dumps``' indentation."""
-        from .files import dumps
-
         if indent == 1:
             return dumps(self.to_dict())
         return json.dumps(self.to_dict(), indent=indent)
 
-    def save(
-        self,
-        path: str | os.PathLike[str],
-        *,
-        tables: Literal["json", "npz"] = "json",
-        compact: bool = False,
-    ) -> list[Path]:
-        """Write the compiled file atomically (``tables="npz"``: the tables in a sidecar)."""
-        from .files import save
-
-        return save(self, path, tables=tables, compact=compact)
-
-    @classmethod
-    def load(
-        cls, path: str | os.PathLike[str], *, max_table_bytes: int | None = None
-    ) -> CompiledSpec:
-        """Read a compiled file (and its ``.npz`` sidecar), checking and recomputing it."""
-        from .files import load
-
-        return load(path, max_table_bytes=max_table_bytes)
-
-    @classmethod
-    def from_dict(
-        cls, data: Mapping[str, Any], *, max_table_bytes: int | None = None
-    ) -> CompiledSpec:
-        """Rebuild from :meth:`to_dict` output, checking every field (CompiledFileError).
-
-        The guards are re-parsed and re-checked and every number is recomputed and compared
-        (validate.py); a problem is reported at its JSON path (``edges[3].phi_sym``).
-        """
-        from .validate import rebuild
-
-        return rebuild(data, max_table_bytes=max_table_bytes)
-
-    @classmethod
-    def from_json(cls, text: str | bytes, *, max_table_bytes: int | None = None) -> CompiledSpec:
-        """:meth:`from_dict` of JSON text (a syntax error is reported at its line and column)."""
-        from .files import loads
-
-        return loads(text, max_table_bytes=max_table_bytes)
+    # Reading and writing files (compile/files.py binds these when sadsl.compile is
+    # imported: reading recompiles the automaton, which needs the compiler that builds
+    # this record).  save(path, *, tables="json"|"npz", compact=False) -> files written;
+    # load(path), from_dict(data), from_json(text) -> CompiledSpec, checking everything.
+    save: ClassVar[Callable[..., list[Path]]]
+    load: ClassVar[Callable[..., CompiledSpec]]
+    from_dict: ClassVar[Callable[..., CompiledSpec]]
+    from_json: ClassVar[Callable[..., CompiledSpec]]
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, CompiledSpec):
