@@ -512,7 +512,7 @@ def test_heatmap_needs_two_int_variables(spec: str) -> None:
     with pytest.raises(NotApplicableError) as info:
         plot_potential(compiled_of(SPECS / spec))
     assert info.value.diagnostics[0].code == "E701"
-    assert "exactly two int variables" in str(info.value)
+    assert "two or more int variables" in str(info.value)
 
 
 @pytest.mark.parametrize("fmt", ["png", "svg", "pdf"])
@@ -643,3 +643,26 @@ if __name__ == "__main__":
         regenerate()
     else:
         sys.exit("usage: python tests/test_render.py --regen   (rewrite tests/golden/dot/*.dot)")
+
+
+def test_heatmap_of_a_plane_of_more_variables() -> None:
+    """Taxi's four variables: the plane of the taxi's position at a fixed errand."""
+    need_matplotlib()
+    c = compiled_of(SPECS / "taxi.sa")
+    at = {"passenger": 0, "destination": 1}
+    with pytest.raises(sadsl.errors.ArgumentValueError, match="gives no value for 'passenger'"):
+        plot_potential(c, locations=["carry_to_G"])
+    fig = plot_potential(c, locations=["fetch_R_to_G", "carry_to_G"], at=at)
+    shown = panels(fig)
+    for name, ax in shown.items():
+        image = ax.images[0]  # type: ignore[attr-defined]
+        want = c.potential[c.location_index(name)][:, :, 0, 1]
+        assert np.array_equal(np.ma.getdata(image.get_array()), want)
+    assert "at passenger = 0, destination = 1" in fig.texts[0].get_text()
+    # only the regions that meet the plane are outlined: `riding` (passenger == 4) is not
+    outlines = [c for c in shown["carry_to_G"].collections if c.get_gid() == "region"]
+    assert len(outlines) == 5 and sum(len(o.get_paths()) for o in outlines) == 4
+    flipped = plot_potential(c, locations=["carry_to_G"], axes=("taxi_col", "taxi_row"), at=at)
+    image = panels(flipped)["carry_to_G"].images[0]  # type: ignore[attr-defined]
+    want = c.potential[c.location_index("carry_to_G")][:, :, 0, 1].T
+    assert np.array_equal(np.ma.getdata(image.get_array()), want)

@@ -55,6 +55,17 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="Q,...",
         help="with --potential: these panels only (default: every location but the sinks)",
     )
+    p.add_argument(
+        "--axes",
+        metavar="ROW,COL",
+        help="with --potential: the two variables of the plane drawn (default: the first two)",
+    )
+    p.add_argument(
+        "--at",
+        metavar="VAR=VALUE,...",
+        help="with --potential: the values of the other variables "
+        "(default with --task: the task's start state)",
+    )
     p.add_argument("--metric", choices=["l1", "linf"], default="l1", help="distance (default: l1)")
     p.add_argument(
         "--region-distance",
@@ -77,8 +88,8 @@ def _check_output(args: argparse.Namespace) -> None:
         if Path(out).suffix.lower() not in _FIGURE:
             raise UsageError(f"sadsl viz: cannot write heatmaps to {out} (use .png, .svg or .pdf)")
     else:
-        if args.task or args.locations:
-            raise UsageError("sadsl viz: --task and --locations go with --potential")
+        if args.task or args.locations or args.axes or args.at:
+            raise UsageError("sadsl viz: --task, --locations, --axes and --at go with --potential")
         if out not in (None, "-") and Path(out).suffix.lower() not in _AUTOMATON:
             raise UsageError(
                 f"sadsl viz: cannot write an automaton to {out} (use .dot, .svg, .png or .pdf)"
@@ -97,11 +108,12 @@ def run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     compiled = compile_spec(spec, metric=args.metric, region_distance=args.region_distance)
     walls = start = None
+    axes, at = _plane_args(args)
     if args.task:
-        walls, start = _task_cells(args.task, compiled)
+        walls, start, at = _task_cells(args.task, compiled, axes, at)
     try:
         if args.potential:
-            return _potential(args, compiled, walls, start)
+            return _potential(args, compiled, walls, start, axes, at)
         return _automaton(args, compiled)
     except SadslError as exc:
         from ..errors import OutputError
@@ -124,10 +136,30 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_ERRORS
 
 
-def _task_cells(path: str, compiled: CompiledSpec) -> tuple[list[tuple[int, int]], tuple[int, int]]:
-    """The cells of the task's environment that no episode can enter (walls) and its start,
-    as (row, column) values of the spec's two variables."""
+def _plane_args(args: argparse.Namespace) -> tuple[list[str] | None, dict[str, int]]:
+    axes = _names(args.axes) or None
+    at: dict[str, int] = {}
+    for item in _names(args.at):
+        name, eq, value = item.partition("=")
+        try:
+            if not eq:
+                raise ValueError
+            at[name.strip()] = int(value)
+        except ValueError:
+            raise UsageError(f"sadsl viz: --at wants VAR=INTEGER, got {item!r}") from None
+    return axes, at
+
+
+def _task_cells(
+    path: str, compiled: CompiledSpec, axes: list[str] | None, at: dict[str, int]
+) -> tuple[list[tuple[int, int]], tuple[int, int], dict[str, int]]:
+    """The cells of the task's environment that no episode can enter (walls) and its
+    start, as (row, column) values on the plane drawn, and the values off the plane
+    (``at``, completed with the start state's)."""
+    import numpy as np
+
     from ..api import load_task
+    from ..render.plane import plane_axes
     from ..rl.tasks import label_problems
 
     task = load_task(task_path(path))
@@ -138,10 +170,17 @@ def _task_cells(path: str, compiled: CompiledSpec) -> tuple[list[tuple[int, int]
         )
     mdp = task.mdp
     names = [v.name for v in compiled.space.variables]
-    points = mdp.labels[:, [mdp.label_names.index(n) for n in names]].astype(int)
-    walls = sorted({(int(a), int(b)) for a, b in points[~mdp.reachable].tolist()})
+    points = mdp.labels[:, [mdp.label_names.index(n) for n in names]].astype(np.int64)
     first = points[int(mdp.start_states[0])]
-    return walls, (int(first[0]), int(first[1]))
+    row, col = plane_axes(compiled, axes)
+    off = [i for i in range(len(names)) if i not in (row, col)]
+    values = {names[i]: at.get(names[i], int(first[i])) for i in off}
+    on_plane = np.ones(len(points), dtype=bool)
+    for i in off:
+        on_plane &= points[:, i] == values[names[i]]
+    unreachable = points[~mdp.reachable & on_plane][:, [row, col]]
+    walls = sorted({(int(a), int(b)) for a, b in unreachable.tolist()})
+    return walls, (int(first[row]), int(first[col])), values
 
 
 def _automaton(args: argparse.Namespace, compiled: CompiledSpec) -> int:
@@ -160,12 +199,16 @@ def _potential(
     compiled: CompiledSpec,
     walls: list[tuple[int, int]] | None,
     start: tuple[int, int] | None,
+    axes: list[str] | None,
+    at: dict[str, int],
 ) -> int:
     from ..render import plot_potential, save_figure
 
     locations = _names(args.locations) or None
     try:
-        fig = plot_potential(compiled, walls=walls, start=start, locations=locations)
+        fig = plot_potential(
+            compiled, walls=walls, start=start, locations=locations, axes=axes, at=at
+        )
     except ValueError as exc:
         raise UsageError(f"sadsl viz: {exc}") from None
     save_figure(fig, args.output)

@@ -143,4 +143,6 @@ def import_stub(text: str, path: str) -> str:
             aps = h.names
     binds = ", ".join(f"{format_name(a)} = {format_name(a) if a in regions else a}" for a in aps)
     lines.append(f"\nautomaton from {_quote(path)}" + (f" with {binds}" if binds else ""))
-    return "\n".join(lines) + "\n"
+    from ..syntax import format_spec, parse
+
+    return format_spec(parse("\n".join(lines) + "\n", "<stub>"))  # canonical: fmt keeps it

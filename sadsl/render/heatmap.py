@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..compile import CompiledSpec
-from ..errors import NotApplicableError, SadslError
+from ..errors import SadslError
 from ..support.arguments import arg, check_index, check_instance
 from .figures import FIGURE_FORMATS, save_figure
 from .panels import PanelGrid
+from .plane import Plane, plane
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -53,29 +54,10 @@ def _matplotlib() -> None:
 
 
 def grid_axes(compiled: CompiledSpec) -> tuple[int, int]:
-    """(row variable, column variable) indices: ``x`` is the row when the names are x and y.
-
-    Raises :class:`~sadsl.errors.NotApplicableError` unless the spec has exactly two
-    bounded int variables and its dense tables were built.
-    """
-    variables = compiled.space.variables
-    kinds = ", ".join(f"{v.name} : {v.kind}" for v in variables) or "no variables"
-    if len(variables) != 2 or not compiled.space.finite_int:
-        raise NotApplicableError.single(
-            "E701",
-            f"a potential heatmap needs exactly two int variables; the spec has {kinds}",
-            None,
-            "draw the automaton instead (sadsl viz SPEC -o OUT.svg, without --potential)",
-        )
-    if compiled.potential is None:
-        raise NotApplicableError.single(
-            "E704",
-            "the spec was compiled without its dense potential table",
-            None,
-            "compile with dense tables (compile_spec(spec, dense=True))",
-        )
-    names = [v.name for v in variables]
-    return (1, 0) if names == ["y", "x"] else (0, 1)
+    """(row variable, column variable) indices of a two-variable spec: ``x`` is the row
+    when the names are x and y (see :func:`sadsl.render.plane.plane` for more variables)."""
+    p = plane(compiled)
+    return p.row, p.col
 
 
 def live_locations(compiled: CompiledSpec) -> tuple[int, ...]:
@@ -149,13 +131,17 @@ def plot_potential(
     walls: Iterable[Sequence[int]] | None = None,
     start: Sequence[int] | None = None,
     locations: Iterable[str | int] | None = None,
+    axes: Sequence[str] | None = None,
+    at: Mapping[str, int] | None = None,
 ) -> Figure:
     """Phi(s, q) on the grid, one panel per location (default: every non-sink one).
 
     The row variable (``x``) grows upwards (NORTH up) and the column variable (``y``) to
     the right; regions are outlined, ``walls`` (cells ``(x, y)``) filled dark and ``start``
-    starred.  Panels share one colour scale.  Raises
-    :class:`~sadsl.errors.NotApplicableError` unless the spec has two int variables.
+    starred.  Panels share one colour scale.  A spec over more than two int variables is
+    drawn on the plane of ``axes`` (default: its first two) with the others held at the
+    values ``at`` gives.  Raises :class:`~sadsl.errors.NotApplicableError` unless the spec
+    has int variables and dense tables.
     """
     check_instance(
         arg(_WHERE, "compiled"),
@@ -165,7 +151,8 @@ def plot_potential(
         "compile the spec first: sadsl.compile_spec(sadsl.load(path))",
     )
     _iterable_of_cells("walls", walls)
-    row, col = grid_axes(compiled)
+    view = plane(compiled, axes, at)
+    row, col = view.row, view.col
     _matplotlib()
     qs = _pick(compiled, locations)
     var = compiled.space.variables
@@ -174,12 +161,11 @@ def plot_potential(
     wall_cells = _cells(walls, "wall", lo, hi)
     start_cell = _cells([start], "start", lo, hi)[0] if start is not None else None
     assert compiled.potential is not None
-    tables = [
-        compiled.potential[q] if (row, col) == (0, 1) else compiled.potential[q].T for q in qs
-    ]
-    return _draw(
-        compiled, qs, tables, lo, hi, wall_cells, start_cell, (var[row].name, var[col].name)
-    )
+    cut = view.index(compiled)
+    tables = [compiled.potential[q][cut] for q in qs]
+    if row > col:
+        tables = [t.T for t in tables]
+    return _draw(compiled, qs, tables, lo, hi, wall_cells, start_cell, view)
 
 
 def _draw(
@@ -190,7 +176,7 @@ def _draw(
     hi: tuple[int, int],
     walls: list[Cell],
     start: Cell | None,
-    names: tuple[str, str],
+    view: Plane,
 ) -> Figure:
     from matplotlib import colormaps
     from matplotlib.colors import Normalize
@@ -222,7 +208,8 @@ def _draw(
         title = f"{compiled.locations[q]}   η = {eta_text}"
         ax.set_title(_tex_safe(title), fontsize=grid.title_size, pad=3)
         for i, (_name, region) in enumerate(regions):
-            _outline(ax, region.boxes, REGION_COLOURS[i % len(REGION_COLOURS)], grid.small)
+            shown = [b for b in map(view.project, region.boxes) if b is not None]
+            _outline(ax, shown, REGION_COLOURS[i % len(REGION_COLOURS)], grid.small)
         if walls:
             _fill_cells(ax, walls)
         if start is not None:
@@ -244,15 +231,18 @@ def _draw(
                 axis.set_major_locator(MaxNLocator(4 if grid.small else 6, integer=True))
         ax.tick_params(labelsize=grid.tick_size, length=2, labelleft=first, labelbottom=lowest)
         if first:
-            ax.set_ylabel(_tex_safe(names[0]) + " (north ↑)", fontsize=grid.tick_size + 1)
+            label = _tex_safe(view.names[view.row]) + " (north ↑)"
+            ax.set_ylabel(label, fontsize=grid.tick_size + 1)
         if lowest:
-            ax.set_xlabel(_tex_safe(names[1]) + " (east →)", fontsize=grid.tick_size + 1)
+            label = _tex_safe(view.names[view.col]) + " (east →)"
+            ax.set_xlabel(label, fontsize=grid.tick_size + 1)
     bar = fig.colorbar(image, cax=fig.add_axes(grid.colour_bar(), label="colorbar"))
     bar.set_label("Φ(s, q)")
     bar.ax.tick_params(labelsize=8)
     _legend(fig, regions, bool(walls), start is not None)
     name = compiled.name or "the automaton"
-    fig.suptitle(_tex_safe(f"Φ(s, q) of {name}"), y=1 - 0.12 / grid.size[1], va="top")
+    title = f"Φ(s, q) of {name}" + (f", {view.caption}" if view.caption else "")
+    fig.suptitle(_tex_safe(title), y=1 - 0.12 / grid.size[1], va="top")
     return fig
 
 
@@ -314,7 +304,7 @@ def _outline(ax: Any, boxes: Sequence[Sequence[Any]], colour: str, small: bool) 
             float(y.hi - y.lo) + 1.0,
             float(x.hi - x.lo) + 1.0,
         )
-        for x, y in (box[:2] for box in boxes)
+        for x, y in boxes
     ]
     width = 1.0 if small else 1.8
     outlines = PatchCollection(

@@ -186,7 +186,7 @@ def finite_mdp(
             _problem(
                 problems,
                 f"the outcome probabilities of state {s}, action {a} sum to "
-                f"{sums[s, a]!r}, not 1 ({int(bad.sum())} such rows)",
+                f"{float(sums[s, a])!r}, not 1 ({int(bad.sum())} such rows)",
             )
     start_dist = _start(start, n, problems)
     term = np.zeros(n, dtype=bool)

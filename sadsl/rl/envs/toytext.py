@@ -140,8 +140,8 @@ def from_gymnasium(env_id: str, kwargs: Mapping[str, Any] | None = None) -> Fini
     except gym.error.Error as exc:
         msg = f"cannot make Gymnasium environment {env_id!r}: {exc}"
         raise ModelError.single("T017", msg) from None
-    except (TypeError, ValueError) as exc:
-        msg = f"Gymnasium environment {env_id!r} rejected its keyword arguments: {exc}"
+    except Exception as exc:  # the environment's own constructor ran: any failure is its refusal
+        msg = f"Gymnasium environment {env_id!r} rejected its keyword arguments: {exc!r}"
         raise ModelError.single("T017", msg) from None
     base = env.unwrapped
     table = getattr(base, "P", None)
