@@ -20,11 +20,11 @@ from sadsl.errors import TaskError
 from sadsl.experiments.run import train
 from sadsl.rl import build_product, solve_product
 from sadsl.rl.envs import MDPError
-from sadsl.rl.learners.evaluate import (
+from sadsl.rl.learners import (
     TIE_POOL,
-    eval_tables,
     exact_acceptance,
     policy_q,
+    product_tables,
     sampled_acceptance,
     wilson,
 )
@@ -175,7 +175,7 @@ def test_entering_a_terminal_state_ends_the_episode() -> None:
     task = sadsl.make_task(sadsl.parse(TRAP_SPEC), trap_mdp(), horizon=5)
     product = build_product(task)
     assert sadsl.solve(task).p_star == 1.0
-    tables = eval_tables(product)
+    tables = product_tables(product)
     pool = np.zeros(TIE_POOL)
     dive = np.zeros(product.n_states, dtype=np.int64)
     dive[product.state(1, product.compiled.initial)] = 1
@@ -275,7 +275,7 @@ def test_the_models_labels_and_starts() -> None:
 @pytest.mark.parametrize("name", TOY_TASKS)
 def test_exact_evaluation_agrees_with_sampled_rollouts(name: str) -> None:
     product = build_product(sadsl.load_task(name))
-    tables = eval_tables(product)
+    tables = product_tables(product)
     rng = np.random.default_rng(11)
     q = rng.integers(0, 3, (product.n_states * product.horizon, product.n_actions)).astype(float)
     pool = rng.random(TIE_POOL)

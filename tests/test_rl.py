@@ -16,12 +16,12 @@ from sadsl import load_task
 from sadsl.experiments.run import checkpoints, train
 from sadsl.rl import build_product, solve_product
 from sadsl.rl.envs.gridworld import GridWorld, parse_ascii_map
-from sadsl.rl.learners.evaluate import (
+from sadsl.rl.learners import (
     TIE_POOL,
-    eval_tables,
     exact_acceptance,
     greedy_policy,
     policy_q,
+    product_tables,
     sampled_acceptance,
     wilson,
 )
@@ -226,7 +226,7 @@ def brute_policy_value(product: sadsl.rl.Product, grid: GridWorld, policy: np.nd
 def test_exact_evaluation_matches_brute_force(name: str) -> None:
     task = load_task(SPECS / f"{name}.toml")
     product = build_product(task)
-    tables = eval_tables(product)
+    tables = product_tables(product)
     rng = np.random.default_rng(1)
     for _ in range(3):
         policy = rng.integers(0, 9, product.n_states)
@@ -238,7 +238,7 @@ def test_exact_evaluation_matches_brute_force(name: str) -> None:
 def test_exact_evaluation_agrees_with_sampling() -> None:
     task = load_task(SPECS / "recurrence.toml")
     product = build_product(task)
-    tables = eval_tables(product)
+    tables = product_tables(product)
     rng = np.random.default_rng(7)
     for _ in range(3):
         q = rng.integers(0, 3, (product.n_states, 9)).astype(float)  # with many ties
@@ -392,7 +392,7 @@ def test_exact_evaluation_with_time_in_the_state() -> None:
     product = build_product(task)
     q = train(task, "symbolic", 0, episodes=1500).q
     assert q is not None and q.shape[0] == product.n_states * product.horizon
-    tables = eval_tables(product)
+    tables = product_tables(product)
     rng = np.random.default_rng(3)
     pool = rng.random(TIE_POOL)
     exact = exact_acceptance(tables, q, pool, True)

@@ -52,7 +52,7 @@ from sadsl.logic.robustness import (
 from sadsl.logic.tau import tau_shape as _tau_shape
 from sadsl.regions import Region, Space, contains, enumerate_points, region_of
 from sadsl.rl import build_product, solve_product
-from sadsl.rl.learners.evaluate import TIE_POOL, eval_tables, policy_q
+from sadsl.rl.learners import TIE_POOL, policy_q, product_tables
 from sadsl.rl.learners.evaluate import exact_acceptance as product_exact
 from sadsl.rl.learners.taumdp import (
     CLIP,
@@ -524,7 +524,7 @@ def test_reach_exact_matches_the_product_evaluator() -> None:
     policy[:, :] = np.where(rng.random(policy.shape) < 0.6, 1, policy)  # mostly NE
     q = {t * mdp.width + c: np.eye(9)[policy[t, c]].tolist() for t in range(h) for c in range(36)}
     flat = np.array([policy[t, s % product.n_env_states] for t in range(h) for s in range(n)])
-    theirs = product_exact(eval_tables(product), policy_q(flat, 9), pool, True)
+    theirs = product_exact(product_tables(product), policy_q(flat, 9), pool, True)
     assert exact_acceptance(mdp, q, pool) == pytest.approx(theirs, abs=1e-12)
     u = rng.random((20_000, h))
     p = sampled_acceptance(mdp, q, pool, u) / len(u)

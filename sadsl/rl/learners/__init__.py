@@ -4,11 +4,12 @@ exact and sampled evaluation, and value iteration for p*."""
 from __future__ import annotations
 
 from .base import Learner
+from .dense import dense_exact_acceptance
 from .evaluate import (
     TIE_POOL,
-    EvalTables,
-    eval_tables,
+    Evaluator,
     exact_acceptance,
+    greedy_caches,
     greedy_policy,
     policy_q,
     sampled_acceptance,
@@ -16,22 +17,26 @@ from .evaluate import (
 )
 from .qlearning import ENGINES, Engine, KernelInputs, QLearner, kernel_inputs, make_engine
 from .solve import Solution, solve_product
+from .tables import ProductTables, product_tables
 
 __all__ = [
     "ENGINES",
     "TIE_POOL",
     "Engine",
-    "EvalTables",
+    "Evaluator",
     "KernelInputs",
     "Learner",
+    "ProductTables",
     "QLearner",
     "Solution",
-    "eval_tables",
+    "dense_exact_acceptance",
     "exact_acceptance",
+    "greedy_caches",
     "greedy_policy",
     "kernel_inputs",
     "make_engine",
     "policy_q",
+    "product_tables",
     "sampled_acceptance",
     "solve_product",
     "wilson",

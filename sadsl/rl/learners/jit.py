@@ -1,14 +1,19 @@
-"""numba, when it is installed: ``njit`` compiles (and caches) a kernel, else leaves it be.
+"""numba when it is installed, and the plain-Python twin of every kernel.
 
-numba is optional (``pip install 'sadsl[rl]'``); without it every kernel runs as plain
-Python (same code, same numbers, slower).
+``njit`` compiles (and caches) a kernel when numba is available, else leaves it be.
+Kernels are written once, over flat tables indexed like Python lists; ``reference``
+makes the same function run over Python lists, with the array helpers it calls replaced
+by the lists' own C methods (``list.count``, ``list.index``, ``max``), so the two engines
+run the very same bytecode and cannot drift apart.
 """
 
 from __future__ import annotations
 
+import types
+from collections.abc import Callable
 from typing import Any
 
-__all__ = ["njit", "numba_available"]
+__all__ = ["njit", "numba_available", "reference"]
 
 try:  # pragma: no cover - exercised when numba is installed
     from numba import njit as _njit
@@ -27,3 +32,10 @@ def njit(fn: Any) -> Any:
     if _AVAILABLE:
         return _njit(cache=True, nogil=True)(fn)
     return fn
+
+
+def reference(fn: Callable[..., Any], **bindings: Any) -> Callable[..., Any]:
+    """``fn``'s code with some of its globals rebound (for lists instead of arrays)."""
+    plain = getattr(fn, "py_func", fn)  # the Python function behind a numba dispatcher
+    namespace = {**plain.__globals__, **bindings}
+    return types.FunctionType(plain.__code__, namespace, plain.__name__, plain.__defaults__)

@@ -1,11 +1,13 @@
 """Tabular Q-learning on the product tables: ONE kernel, run by two engines.
 
 :func:`train_kernel` is written once.  numba compiles it over numpy arrays
-(:data:`compiled_kernel`, with the array helpers below), and the reference engine runs
-the very same bytecode over Python lists (:data:`reference_kernel`, whose globals bind
-the helpers to ``list.count``, ``list.index`` and ``max``), so the two engines cannot
-drift apart and give bit-identical Q tables.  The tables are flat (row ``x`` of Q is
-``Q[x * A : x * A + A]``) because that indexing is fast in both worlds.
+(:data:`compiled_kernel`, with the array helpers of :mod:`.rows`), and the reference
+engine runs the very same bytecode over Python lists (:data:`reference_kernel`, whose
+globals bind the helpers to ``list.count``, ``list.index`` and ``max``), so the two
+engines cannot drift apart and give bit-identical Q tables.  The tables are flat (row ``r`` of Q is
+``Q[r * A : r * A + A]``) because that indexing is fast in both worlds; with time in the
+state, the row of ``(t, x)`` is ``r = x * horizon + t`` (state-major: the rows one state
+visits over time lie together, which is measurably faster than time-major rows).
 
 Per step the learner reads three uniforms (precomputed in blocks from a seeded
 ``numpy.random.Generator``):
@@ -27,42 +29,13 @@ unless the maximum drops.
 
 from __future__ import annotations
 
-import types
 from collections.abc import Callable
 from typing import Any
 
-from .jit import njit
+from .jit import njit, reference
+from .rows import LIST_HELPERS, row_count, row_index, row_max
 
 __all__ = ["compiled_kernel", "reference_kernel", "train_kernel"]
-
-
-@njit
-def _count(row: Any, m: float) -> int:
-    """How many entries of ``row`` equal ``m`` (``list.count`` for arrays)."""
-    c = 0
-    for v in row:
-        if v == m:
-            c += 1
-    return c
-
-
-@njit
-def _index(q: Any, m: float, lo: int, hi: int) -> int:
-    """The first index in ``[lo, hi)`` holding ``m`` (``list.index`` for arrays)."""
-    for b in range(lo, hi):
-        if q[b] == m:
-            return b
-    return -1
-
-
-@njit
-def _rowmax(row: Any) -> float:
-    """``max(row)`` for arrays."""
-    m = row[0]
-    for b in range(1, len(row)):
-        if row[b] > m:
-            m = row[b]
-    return m  # type: ignore[no-any-return]
 
 
 def train_kernel(
@@ -126,7 +99,7 @@ def train_kernel(
         pot_s = POT[s]
         ub = e * horizon * 3
         for t in range(horizon):
-            qi = t * n_states + s if tis else s
+            qi = s * horizon + t if tis else s  # rows are stored state-major
             if step >= eps_steps:
                 eps = eps_end
             else:
@@ -143,7 +116,7 @@ def train_kernel(
                     b = lo + a
                     j = int(rand[ub + 1] * c)
                     while j:
-                        b = _index(Q, m, b + 1, hi)
+                        b = row_index(Q, m, b + 1, hi)
                         j -= 1
                     a = b - lo
             u2 = rand[ub + 2]
@@ -163,7 +136,7 @@ def train_kernel(
                 target = scale * (pot_s - gamma * fail_pot)
                 end = 2
             else:
-                qi2 = (t + 1) * n_states + s2 if tis else s2
+                qi2 = s2 * horizon + t + 1 if tis else s2
                 pot2 = POT[s2]
                 target = scale * (pot_s - gamma * pot2) + gamma * M[qi2]
             if lr_inverse:
@@ -187,14 +160,14 @@ def train_kernel(
                         C[qi] = c - 1
                         if F[qi] == a:
                             lo = qi * n_actions
-                            F[qi] = _index(Q, m, at + 1, lo + n_actions) - lo
+                            F[qi] = row_index(Q, m, at + 1, lo + n_actions) - lo
                     else:
                         lo = qi * n_actions
                         row = Q[lo : lo + n_actions]
-                        m = _rowmax(row)
+                        m = row_max(row)
                         M[qi] = m
-                        C[qi] = _count(row, m)
-                        F[qi] = _index(row, m, 0, n_actions)
+                        C[qi] = row_count(row, m)
+                        F[qi] = row_index(row, m, 0, n_actions)
             elif new == m:
                 C[qi] = c + 1
                 if a < F[qi]:
@@ -211,8 +184,4 @@ def train_kernel(
 compiled_kernel: Callable[..., tuple[int, int]] = njit(train_kernel)
 
 #: The same bytecode over Python lists: the helpers are the lists' own C methods.
-reference_kernel: Callable[..., tuple[int, int]] = types.FunctionType(
-    train_kernel.__code__,
-    {**train_kernel.__globals__, "_count": list.count, "_index": list.index, "_rowmax": max},
-    "reference_kernel",
-)
+reference_kernel: Callable[..., tuple[int, int]] = reference(train_kernel, **LIST_HELPERS)

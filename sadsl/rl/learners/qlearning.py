@@ -18,9 +18,10 @@ from numpy.typing import NDArray
 from ..product import Product
 from ..rewards import RewardTables
 from ..tasks import TrainConfig
-from .evaluate import eval_tables, exact_acceptance, sampled_acceptance, start_cumulative
+from .evaluate import Evaluator, to_published
 from .jit import numba_available
 from .kernel import compiled_kernel, reference_kernel
+from .tables import ProductTables, product_tables
 
 __all__ = ["ENGINES", "Engine", "KernelInputs", "QLearner", "kernel_inputs", "make_engine"]
 
@@ -29,24 +30,18 @@ ENGINES = ("numba", "python")
 
 @dataclass(frozen=True, eq=False)
 class KernelInputs:
-    """Everything the training kernel reads, as flat arrays and scalars."""
+    """Everything the training kernel reads: the product's tables, the method's reward
+    tables and the protocol's constants."""
 
-    next_state: NDArray[np.int64]  # [(x * A + a) * K + k]
-    cum: NDArray[np.float64]  # [(x * A + a) * K + k] cumulative outcome probabilities
+    tables: ProductTables
     end: NDArray[np.int64]  # [x]: 1 entering x accepts, 2 it ends the episode otherwise, 0
     potential: NDArray[np.float64]
-    starts: NDArray[np.int64]
-    start_cum: NDArray[np.float64]
     accept_potential: float
     fail_potential: float
     d_max: float
     scale: float
     gamma: float
     bootstrap_timeout: bool
-    horizon: int
-    n_states: int
-    n_actions: int
-    n_outcomes: int
     time_in_state: bool
     eps_start: float
     eps_end: float
@@ -56,11 +51,22 @@ class KernelInputs:
     lr_floor: float
 
     @property
+    def n_actions(self) -> int:
+        return self.tables.n_actions
+
+    @property
     def n_q_states(self) -> int:
-        return self.n_states * (self.horizon if self.time_in_state else 1)
+        t = self.tables
+        return t.n_states * (t.horizon if self.time_in_state else 1)
+
+    def arrays(self) -> tuple[NDArray[Any], ...]:
+        """The kernel's table arguments, in order."""
+        t = self.tables
+        return (t.next_state, t.cum, self.end, self.potential, t.starts, t.start_cum)
 
     def scalars(self) -> tuple[Any, ...]:
         """The kernel's arguments after the arrays and the random blocks, in order."""
+        t = self.tables
         return (
             self.accept_potential,
             self.fail_potential,
@@ -69,10 +75,10 @@ class KernelInputs:
             self.gamma,
             self.bootstrap_timeout,
             self.time_in_state,
-            self.n_states,
-            self.horizon,
-            self.n_actions,
-            self.n_outcomes,
+            t.n_states,
+            t.horizon,
+            t.n_actions,
+            t.n_outcomes,
             self.eps_start,
             self.eps_end,
             self.eps_steps,
@@ -83,28 +89,24 @@ class KernelInputs:
 
 
 def kernel_inputs(
-    product: Product, rewards: RewardTables, train: TrainConfig, episodes: int
+    product: Product,
+    rewards: RewardTables,
+    train: TrainConfig,
+    episodes: int,
+    tables: ProductTables | None = None,
 ) -> KernelInputs:
+    tables = tables if tables is not None else product_tables(product)
     budget = episodes * product.horizon
     return KernelInputs(
-        next_state=np.ascontiguousarray(product.next_state.reshape(-1)),
-        cum=np.ascontiguousarray(product.cumulative.reshape(-1)),
-        end=np.where(
-            product.is_accepting, 1, np.where(product.fails(train.terminate_on_reject), 2, 0)
-        ).astype(np.int64),
+        tables=tables,
+        end=tables.end(train.terminate_on_reject),
         potential=rewards.potential,
-        starts=product.starts,
-        start_cum=start_cumulative(product.start_probs),
         accept_potential=rewards.accept_potential,
         fail_potential=rewards.fail_potential,
         d_max=rewards.d_max,
         scale=rewards.scale,
         gamma=rewards.discount,
         bootstrap_timeout=train.timeout == "bootstrap" and not train.time_in_state,
-        horizon=product.horizon,
-        n_states=product.n_states,
-        n_actions=product.n_actions,
-        n_outcomes=product.n_outcomes,
         time_in_state=train.time_in_state,
         eps_start=train.epsilon.start,
         eps_end=train.epsilon.end,
@@ -140,8 +142,12 @@ class Engine:
         raise NotImplementedError
 
     def q_view(self) -> NDArray[np.float64]:
-        """The Q table for reading between blocks (may share memory with the learner)."""
-        return self.q_table()
+        """The Q table for reading between blocks, in the engine's storage order."""
+        raise NotImplementedError
+
+    def caches(self) -> tuple[Any, Any, Any, Any]:
+        """The flat Q table and its exact row caches (M, C, F), as the kernels read them."""
+        raise NotImplementedError
 
 
 class PythonEngine(Engine):
@@ -156,13 +162,14 @@ class PythonEngine(Engine):
         self.M = [self.q_init] * n
         self.C = [a] * n
         self.F = [0] * n
-        k = inputs
-        self._tables = tuple(
-            arr.tolist() for arr in (k.next_state, k.cum, k.end, k.potential, k.starts, k.start_cum)
-        )
+        self._tables = tuple(arr.tolist() for arr in inputs.arrays())
 
     def q_table(self) -> NDArray[np.float64]:
-        return np.array(self.Q, dtype=np.float64).reshape(-1, self.inputs.n_actions)
+        q = np.array(self.Q, dtype=np.float64).reshape(-1, self.inputs.n_actions)
+        return to_published(q, self.inputs.tables.n_states)
+
+    def caches(self) -> tuple[Any, Any, Any, Any]:
+        return self.Q, self.M, self.C, self.F
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
@@ -199,10 +206,14 @@ class NumbaEngine(Engine):
         self.F = np.zeros(n, dtype=small)
 
     def q_table(self) -> NDArray[np.float64]:
-        return self.q_view().copy()
+        return to_published(self.q_view(), self.inputs.tables.n_states)
 
     def q_view(self) -> NDArray[np.float64]:
+        """The Q table in storage order (state-major with time in the state)."""
         return self.Q.reshape(-1, self.inputs.n_actions)
+
+    def caches(self) -> tuple[Any, Any, Any, Any]:
+        return self.Q, self.M, self.C, self.F
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
@@ -213,12 +224,7 @@ class NumbaEngine(Engine):
             self.M,
             self.C,
             self.F,
-            k.next_state,
-            k.cum,
-            k.end,
-            k.potential,
-            k.starts,
-            k.start_cum,
+            *k.arrays(),
             np.ascontiguousarray(rand).reshape(-1),
             np.ascontiguousarray(ustart if ustart is not None else np.zeros(0)),
             len(rand),
@@ -255,13 +261,13 @@ class QLearner:
         episodes: int,
         engine: str = "numba",
     ) -> None:
-        self.inputs = kernel_inputs(product, rewards, train, episodes)
+        tables = product_tables(product)
+        self.inputs = kernel_inputs(product, rewards, train, episodes, tables)
         self.learner = make_engine(engine, self.inputs, train.q_init)
         self.engine = self.learner.name
         self.horizon = self.episode_steps = product.horizon
         self.start_uniforms = len(product.starts) > 1
-        self.tables = eval_tables(product)
-        self.time_in_state = train.time_in_state
+        self.evaluator = Evaluator(tables, train.time_in_state, self.engine)
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None
@@ -274,13 +280,13 @@ class QLearner:
         u: NDArray[np.float64],
         ustart: NDArray[np.float64] | None,
     ) -> tuple[int, float]:
-        q = self.learner.q_view()
-        tis = self.time_in_state
-        successes = sampled_acceptance(self.tables, q, pool, u, tis, ustart)
-        return successes, exact_acceptance(self.tables, q, pool, tis)
+        ev = self.evaluator
+        ev.checkpoint(*self.learner.caches(), pool.tolist() if ev.lists else pool)
+        return ev.sampled(u, ustart), ev.exact()
 
     def q_table(self) -> NDArray[np.float64]:
         return self.learner.q_table()
 
     def extra(self) -> dict[str, Any]:
-        return {}
+        e = self.evaluator
+        return {"exact_evaluations": e.full, "exact_reused": e.reused}
