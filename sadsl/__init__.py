@@ -12,6 +12,8 @@ Heavy stages (numpy, matplotlib, ...) are imported on first use, so ``import sad
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import TYPE_CHECKING, Any
 
 from .api import check, load, parse
@@ -64,7 +66,9 @@ __all__ = [
     "train",
 ]
 
-# name -> module that defines it; loaded on first attribute access (PEP 562).
+# name -> module that defines it; loaded on first attribute access (PEP 562).  Some public
+# names are also the names of subpackages (``sadsl.render`` the function, ``sadsl/render/``
+# the package); see _Package for why the function always wins.
 _LAZY = {
     "compile_spec": "sadsl.compile",
     "CompiledSpec": "sadsl.compile",
@@ -86,3 +90,22 @@ def __getattr__(name: str) -> Any:
     value = getattr(importlib.import_module(module), name)
     globals()[name] = value
     return value
+
+
+class _Package(types.ModuleType):
+    """The ``sadsl`` module, whose public names do not depend on what was imported first.
+
+    Importing a subpackage binds it as an attribute of its parent package, so the first
+    ``import sadsl.render`` (done by ``sadsl.to_dot``, by ``from sadsl.render import ...``
+    or by sadsl itself) would replace the public function ``sadsl.render``.  This class
+    ignores exactly that binding: a public name is never replaced by a module.  The
+    subpackage stays importable (``from sadsl.render import to_dot``, ``sys.modules``).
+    """
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

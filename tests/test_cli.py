@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import subprocess
 import sys
@@ -9,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from sadsl.cli import main
+from sadsl.cli import EXIT_PIPE, build_parser, main
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
@@ -210,3 +211,124 @@ def test_spec_errors_in_a_command_exit_1(tmp_path: Path) -> None:
     bad = tmp_path / "bad.sa"
     bad.write_text("var x : int [0, 3]\n")
     assert main(["compile", str(bad)]) == 1
+
+
+# -- help texts ------------------------------------------------------------------------------
+
+OWN_COMMANDS = ("check", "fmt", "compile", "viz")
+
+
+def _actions(parser: argparse.ArgumentParser) -> list[argparse.Action]:
+    return [
+        a
+        for a in parser._actions
+        if not isinstance(a, argparse._HelpAction | argparse._SubParsersAction)
+    ]
+
+
+def _subparser(name: str) -> argparse.ArgumentParser:
+    top = build_parser()
+    (sub,) = [a for a in top._actions if isinstance(a, argparse._SubParsersAction)]
+    parser = sub.choices[name]
+    assert isinstance(parser, argparse.ArgumentParser)
+    return parser
+
+
+@pytest.mark.parametrize("command", [None, *OWN_COMMANDS])
+def test_every_option_has_help_and_shows_its_default(command: str | None) -> None:
+    parser = build_parser() if command is None else _subparser(command)
+    text = parser.format_help()
+    for action in _actions(parser):
+        assert action.help, f"{command}: {action.option_strings or action.dest} has no help"
+        if action.default not in (None, False, argparse.SUPPRESS) and action.option_strings:
+            shown = parser._get_formatter()._get_help_string(action) or ""
+            assert "(default" in shown or "%(default)" in shown, (command, action.dest)
+    if command is not None:
+        assert "(default: 200000)" in " ".join(text.split())
+
+
+def test_help_formatter_shows_defaults_of_every_command() -> None:
+    """Commands get the formatter through the parser class, without opting in."""
+    out = " ".join(_subparser("compile").format_help().split())
+    assert "--metric {l1,linf} distance between valuations (default: l1" in out
+
+
+# -- --max-locations -------------------------------------------------------------------------
+
+BIG_WINDOW = "var x : int [0, 5]\nregion A = x >= 4\nformula F[0,60] A\n"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["check"], ["compile"], ["fmt", "--expand"], ["viz"]],
+    ids=lambda a: a[0],
+)
+def test_max_locations_limits_the_translation(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    spec = tmp_path / "w.sa"
+    spec.write_text(BIG_WINDOW)
+    assert main([*argv, "--max-locations", "20", str(spec)]) == 1
+    err = capsys.readouterr().err
+    assert f"{spec}:3:9: error: the formula's automaton needs more than 20 locations" in err
+    assert "[E404]" in err and "--max-locations N (now 20" in err
+    assert main([*argv, "--max-locations", "100", str(spec)]) == 0
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("value", ["0", "-3", "ten", "1.5"])
+def test_max_locations_rejects_bad_values(value: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "--max-locations", value, "specs/reach.sa"]) == 2
+    assert "--max-locations" in capsys.readouterr().err
+
+
+def test_max_locations_does_not_leak_out_of_a_command(capsys: pytest.CaptureFixture[str]) -> None:
+    from sadsl.logic.limits import DEFAULT_MAX_LOCATIONS, current_max_locations
+
+    assert main(["check", "--max-locations", "5", "specs/reach.sa"]) == 1
+    capsys.readouterr()
+    assert current_max_locations() == DEFAULT_MAX_LOCATIONS
+
+
+# -- a closed pipe ---------------------------------------------------------------------------
+
+SMALL = "var x : int [0, 1]\nregion A = x >= 1\nformula F A\n"
+
+
+@pytest.mark.parametrize("command", ["check", "fmt"])
+def test_a_closed_pipe_ends_quietly(command: str, tmp_path: Path) -> None:
+    """Many writes after the reader went (the first one is accepted, the next ones fail)."""
+    spec = tmp_path / "s.sa"
+    spec.write_text(SMALL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sadsl", command, *[str(spec)] * 3000],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    for _ in range(3):  # like `| head -3`
+        proc.stdout.readline()
+    proc.stdout.close()
+    stderr = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == EXIT_PIPE, stderr
+    assert stderr == ""
+
+
+def test_a_closed_pipe_through_the_shell(tmp_path: Path) -> None:
+    (tmp_path / "s.sa").write_text(SMALL)
+    script = (
+        f"'{sys.executable}' -m sadsl check $(yes s.sa | head -n 5000) | head -n 3; "
+        'echo "status ${PIPESTATUS[0]}" >&2'
+    )
+    done = subprocess.run(
+        ["bash", "-c", script], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert done.stdout == "s.sa: ok\n" * 3
+    assert done.stderr == f"status {EXIT_PIPE}\n"
+
+
+def test_other_write_errors_are_still_reported(tmp_path: Path) -> None:
+    done = run("compile", "specs/sequential.sa", "-o", str(tmp_path))
+    assert done.returncode == 2
+    assert "cannot write or read" in done.stderr

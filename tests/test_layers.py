@@ -161,6 +161,7 @@ def test_import_rules(name: str, path: Path) -> None:
                 "errno",
                 "tempfile",
                 "gc",
+                "contextvars",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"

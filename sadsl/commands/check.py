@@ -6,20 +6,42 @@ import argparse
 import json
 
 from ..errors import Diagnostic, SadslError, render_diagnostic
-from .common import EXIT_ERRORS, EXIT_OK, err, read_spec_text
+from .common import (
+    EXIT_ERRORS,
+    EXIT_OK,
+    add_max_locations,
+    err,
+    formula_limits,
+    read_spec_text,
+)
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("check", help="check .sa files and report every problem")
-    p.add_argument("files", nargs="+", metavar="FILE")
-    p.add_argument("--json", action="store_true", help="machine-readable diagnostics on stdout")
+    p = sub.add_parser(
+        "check",
+        help="check .sa files and report every problem",
+        description="Check spec files: every error and warning of every file, with its "
+        "position and a hint.  Exit status 1 when a file has an error.",
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="the .sa files to check")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the diagnostics as JSON on stdout instead of text on stderr",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing for files that pass")
+    add_max_locations(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    with formula_limits(args):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from ..checks import analyse
     from ..syntax import parse
 

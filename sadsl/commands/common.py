@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -14,8 +17,11 @@ __all__ = [
     "EXIT_OK",
     "EXIT_TOOL",
     "EXIT_USAGE",
+    "HelpFormatter",
     "UsageError",
+    "add_max_locations",
     "err",
+    "formula_limits",
     "load_spec",
     "read_spec_text",
     "task_path",
@@ -26,6 +32,61 @@ EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_TOOL = 0, 1, 2, 3
 
 class UsageError(Exception):
     """A bad command line (unreadable file, bad option value): exit status 2."""
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Appends ``(default: ...)`` to every option whose default means something.
+
+    Unlike argparse's ``ArgumentDefaultsHelpFormatter`` it leaves out defaults of None and
+    False (flags, "not given"), and help texts that already say their default.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        default = action.default
+        if (
+            "%(default)" in text
+            or "(default" in text
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or default == ""
+            or not (action.option_strings or action.nargs in ("?", "*"))
+        ):
+            return action.help
+        return f"{text} (default: %(default)s)"
+
+
+def _max_locations(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def add_max_locations(p: argparse.ArgumentParser) -> None:
+    """The ``--max-locations N`` option: the size limit of the formula translation (E404)."""
+    from ..logic.limits import DEFAULT_MAX_LOCATIONS
+
+    p.add_argument(
+        "--max-locations",
+        type=_max_locations,
+        default=DEFAULT_MAX_LOCATIONS,
+        metavar="N",
+        help="the largest automaton a formula may translate to, in locations (E404 beyond)",
+    )
+
+
+@contextmanager
+def formula_limits(args: argparse.Namespace) -> Iterator[None]:
+    """Apply ``--max-locations`` to every formula translation inside the block."""
+    from ..logic.limits import location_limit
+
+    with location_limit(getattr(args, "max_locations", None)):
+        yield
 
 
 def err(text: str) -> None:

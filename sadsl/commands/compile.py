@@ -5,15 +5,26 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_OK, err, load_spec
+from .common import EXIT_OK, add_max_locations, err, formula_limits, load_spec
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("compile", help="compile a spec to eta, Phi_sym and Phi tables (JSON)")
-    p.add_argument("spec", metavar="SPEC")
-    p.add_argument("-o", "--output", metavar="OUT.json", help="write here (default: stdout)")
+    p = sub.add_parser(
+        "compile",
+        help="compile a spec to eta, Phi_sym and Phi tables (JSON)",
+        description="Compile a spec to the sadsl-compiled/1 JSON format "
+        "(docs/compiled-format.md): eta, Phi_sym and, for finite int domains, the "
+        "transition and potential tables.",
+    )
+    p.add_argument("spec", metavar="SPEC", help="the .sa file to compile")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT.json",
+        help="write the JSON here, atomically (default: stdout; '-' is stdout too)",
+    )
     p.add_argument(
         "--metric",
         choices=["l1", "linf"],
@@ -30,9 +41,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--dense",
         choices=["auto", "yes", "no"],
         default="auto",
-        help="include the next/potential tables (finite int domains)",
+        help="include the next/potential tables: auto (when they fit), yes (or fail), no "
+        "(default: auto)",
     )
     p.add_argument("--compact", action="store_true", help="no indentation in the JSON")
+    add_max_locations(p)
     p.set_defaults(func=run)
 
 
@@ -40,11 +53,12 @@ def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
     from ..support.outputs import atomic_write_text
 
-    spec = load_spec(args.spec)
     dense = {"auto": None, "yes": True, "no": False}[args.dense]
-    compiled = compile_spec(
-        spec, metric=args.metric, region_distance=args.region_distance, dense=dense
-    )
+    with formula_limits(args):
+        spec = load_spec(args.spec)
+        compiled = compile_spec(
+            spec, metric=args.metric, region_distance=args.region_distance, dense=dense
+        )
     text = compiled.to_json(indent=None if args.compact else 1) + "\n"
     if args.output in (None, "-"):
         sys.stdout.write(text)

@@ -5,24 +5,51 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_ERRORS, EXIT_OK, err, load_spec, read_spec_text
+from .common import (
+    EXIT_ERRORS,
+    EXIT_OK,
+    add_max_locations,
+    err,
+    formula_limits,
+    load_spec,
+    read_spec_text,
+)
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("fmt", help="print a spec in canonical form")
-    p.add_argument("files", nargs="+", metavar="FILE")
-    mode = p.add_mutually_exclusive_group()
-    mode.add_argument("-w", "--write", action="store_true", help="rewrite the files in place")
-    mode.add_argument("--check", action="store_true", help="fail if a file is not canonical")
-    p.add_argument(
-        "--expand", action="store_true", help="replace a formula by its explicit automaton"
+    p = sub.add_parser(
+        "fmt",
+        help="print a spec in canonical form",
+        description="Print specs in canonical form (docs/language.md), keeping their "
+        "comments; or rewrite them in place (-w), or only check them (--check).",
     )
+    p.add_argument("files", nargs="+", metavar="FILE", help="the .sa files to format")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument(
+        "-w", "--write", action="store_true", help="rewrite the files in place (atomically)"
+    )
+    mode.add_argument(
+        "--check",
+        action="store_true",
+        help="print nothing; exit 1 if a file is not in canonical form",
+    )
+    p.add_argument(
+        "--expand",
+        action="store_true",
+        help="replace a formula by its explicit automaton (the spec must pass the checks)",
+    )
+    add_max_locations(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    with formula_limits(args):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from ..support.outputs import atomic_write_text
     from ..syntax import format_spec
 

@@ -8,7 +8,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import SadslError, render_diagnostic
-from .common import EXIT_ERRORS, EXIT_OK, EXIT_TOOL, UsageError, err, load_spec
+from .common import (
+    EXIT_ERRORS,
+    EXIT_OK,
+    EXIT_TOOL,
+    UsageError,
+    add_max_locations,
+    err,
+    formula_limits,
+    load_spec,
+)
 
 if TYPE_CHECKING:
     from ..compile import CompiledSpec
@@ -26,7 +35,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         description="Draw the compiled automaton, or with --potential one heatmap of "
         "Phi(s, q) per location (two int variables).  svg/png/pdf automata need Graphviz.",
     )
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("spec", metavar="SPEC", help="the .sa file to draw")
     p.add_argument(
         "-o",
         "--output",
@@ -37,14 +46,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--annotate",
         metavar="WHAT",
         default="",
-        help="comma-separated: eta (per location), phi_sym (per edge)",
+        help="comma-separated: eta (per location), phi_sym (per edge) (default: none)",
     )
     p.add_argument(
         "--layout",
         choices=["auto", "full", "compact"],
         default="auto",
-        help="compact: one column per eta level, edges coloured by guard "
-        "(auto: compact above 40 locations)",
+        help="full: one node per location; compact: one column per eta level, edges "
+        "coloured by guard; auto: compact above 40 locations (default: auto)",
     )
     p.add_argument(
         "--potential", action="store_true", help="draw Phi(s, q) heatmaps instead (png, svg, pdf)"
@@ -55,13 +64,19 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="Q,...",
         help="with --potential: these panels only (default: every location but the sinks)",
     )
-    p.add_argument("--metric", choices=["l1", "linf"], default="l1", help="distance (default: l1)")
+    p.add_argument(
+        "--metric",
+        choices=["l1", "linf"],
+        default="l1",
+        help="distance between valuations (default: l1, the paper's)",
+    )
     p.add_argument(
         "--region-distance",
         choices=["set", "hausdorff"],
         default="set",
         help="distance between guard regions for Phi_sym (default: set)",
     )
+    add_max_locations(p)
     p.set_defaults(func=run)
 
 
@@ -94,8 +109,9 @@ def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
 
     _check_output(args)
-    spec = load_spec(args.spec)
-    compiled = compile_spec(spec, metric=args.metric, region_distance=args.region_distance)
+    with formula_limits(args):
+        spec = load_spec(args.spec)
+        compiled = compile_spec(spec, metric=args.metric, region_distance=args.region_distance)
     walls = start = None
     if args.task:
         walls, start = _task_cells(args.task, compiled)

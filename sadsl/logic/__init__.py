@@ -11,6 +11,7 @@ The stages, one module each: :mod:`.alphabet` (atoms, letters), :mod:`.formula`
 
 from __future__ import annotations
 
-from .translate import DEFAULT_MAX_LOCATIONS, expand_spec, translate_formula
+from .limits import DEFAULT_MAX_LOCATIONS, location_limit
+from .translate import expand_spec, translate_formula
 
-__all__ = ["DEFAULT_MAX_LOCATIONS", "expand_spec", "translate_formula"]
+__all__ = ["DEFAULT_MAX_LOCATIONS", "expand_spec", "location_limit", "translate_formula"]

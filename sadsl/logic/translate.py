@@ -37,12 +37,12 @@ from ..regions import Region, Space, region_of
 from ..syntax.printer import format_number
 from .alphabet import MAX_LETTERS, AlphabetTooLarge, make_alphabet
 from .guards import guard_maker
+from .limits import DEFAULT_MAX_LOCATIONS, check_max_locations, current_max_locations
 from .minimize import classify, minimize
 from .residual import DNF, Residuals, ResidualTooLarge
 
 __all__ = ["DEFAULT_MAX_LOCATIONS", "expand_spec", "translate_formula"]
 
-DEFAULT_MAX_LOCATIONS = 200_000
 ACCEPT, REJECT = "qF", "qR"
 
 
@@ -52,7 +52,7 @@ def _operator_text(e: Eventually | Always | Until) -> str:
     return f"{letter}[{format_number(e.bounds.lo)},{format_number(e.bounds.hi)}]"
 
 
-def _too_large(formula: Formula, what: str) -> FormulaTooLargeError:
+def _too_large(formula: Formula, what: str, limit: int) -> FormulaTooLargeError:
     """E404, blaming the bounded operator with the furthest reach (or the first temporal one)."""
     bounded = [
         e
@@ -63,10 +63,7 @@ def _too_large(formula: Formula, what: str) -> FormulaTooLargeError:
         worst = max(bounded, key=lambda e: e.bounds.hi if e.bounds else 0)
         text = _operator_text(worst)
         msg = f"{what}; the largest time window is {text}"
-        hint = (
-            f"shorten the window of {text}, or raise the limit from Python: "
-            "sadsl.logic.translate_formula(..., max_locations=N)"
-        )
+        hint = f"shorten the window of {text}, or raise the limit: {_raise(limit)}"
         span = worst.span or formula.expr.span or formula.span
     else:
         temporal = [
@@ -75,9 +72,13 @@ def _too_large(formula: Formula, what: str) -> FormulaTooLargeError:
             if isinstance(e, Next | Eventually | Always | Until)
         ]
         msg = f"{what}; the formula nests {len(temporal)} temporal operators"
-        hint = "simplify the formula (fewer atoms or operators) or raise the limit (max_locations)"
+        hint = f"simplify the formula (fewer operators), or raise the limit: {_raise(limit)}"
         span = (temporal[0].span if temporal else None) or formula.expr.span or formula.span
     return FormulaTooLargeError([Diagnostic("error", "E404", msg, span, hint)])
+
+
+def _raise(limit: int) -> str:
+    return f"--max-locations N (now {limit:,}; in Python: sadsl.logic.location_limit(N))"
 
 
 def _explore(
@@ -96,6 +97,7 @@ def _explore(
                     formula,
                     f"the formula's automaton needs more than {max_locations:,} locations "
                     "(the size limit)",
+                    max_locations,
                 )
             got = index[d] = len(order)
             order.append(d)
@@ -113,6 +115,7 @@ def _explore(
             formula,
             f"a residual obligation of the formula needs more than {res.max_terms:,} "
             f"alternatives ({err.args[0]:,})",
+            max_locations,
         ) from None
     return delta, [res.emp(d) for d in order]
 
@@ -122,17 +125,20 @@ def translate_formula(
     space: Space,
     env: Mapping[str, Region],
     *,
-    max_locations: int = DEFAULT_MAX_LOCATIONS,
+    max_locations: int | None = None,
 ) -> Automaton:
     """The minimal deterministic, complete, terminally accepting automaton of ``formula``.
 
     It accepts a prefix ``w`` exactly when every finite trace that extends ``w`` satisfies
     the formula at position 0 (docs/formulas.md).  Guards are predicates over the formula's
     atoms; there is exactly one edge per (source, target).  Raises
-    :class:`~sadsl.errors.FormulaTooLargeError` (E404) beyond ``max_locations``.
+    :class:`~sadsl.errors.FormulaTooLargeError` (E404) beyond ``max_locations`` (None:
+    the limit of :func:`~sadsl.logic.limits.location_limit`, by default
+    ``DEFAULT_MAX_LOCATIONS``).
     """
-    if max_locations < 1:
-        raise ValueError("max_locations must be at least 1")
+    if max_locations is None:
+        max_locations = current_max_locations()
+    check_max_locations(max_locations)
     try:
         alpha = make_alphabet(formula.expr, space, env)
     except AlphabetTooLarge as exc:
@@ -223,7 +229,7 @@ def _space_and_env(spec: Spec) -> tuple[Space, dict[str, Region]]:
     return space, env
 
 
-def expand_spec(spec: Spec, *, max_locations: int = DEFAULT_MAX_LOCATIONS) -> Spec:
+def expand_spec(spec: Spec, *, max_locations: int | None = None) -> Spec:
     """``spec`` with a formula body replaced by its explicit automaton (regions kept).
 
     An automaton spec is returned unchanged.  The spec must pass the checks.

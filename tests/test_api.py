@@ -1,0 +1,100 @@
+"""The public Python API (``sadsl/__init__.py``): every name, whatever the access order.
+
+Each order runs in a fresh interpreter: lazily loaded names and subpackage imports are
+process-wide state, so a test in this process would see what earlier tests loaded.
+"""
+
+from __future__ import annotations
+
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import sadsl
+
+ROOT = Path(__file__).resolve().parents[1]
+SUBPACKAGES = ["compile", "render", "rl", "logic", "checks", "syntax", "gym", "experiments"]
+
+_PROBE = """
+import importlib, sys, types
+import sadsl
+assert "numpy" not in sys.modules, "import sadsl loaded numpy"
+for step in {steps!r}:
+    kind, name = step.split(":")
+    if kind == "import":
+        importlib.import_module("sadsl." + name)
+    else:
+        getattr(sadsl, name)
+where = {{n: sadsl._LAZY.get(n) for n in sadsl.__all__}}
+for name in sadsl.__all__:
+    value = getattr(sadsl, name)
+    assert not isinstance(value, types.ModuleType), (name, value)
+    home = where[name]
+    if home is not None:
+        assert value is getattr(importlib.import_module(home), name), name
+print("OK", len(sadsl.__all__))
+"""
+
+
+def _orders() -> dict[str, list[str]]:
+    names = [f"get:{n}" for n in sadsl.__all__]
+    imports = [f"import:{p}" for p in SUBPACKAGES]
+    rng = random.Random(19)
+    shuffled = [*names, *imports]
+    rng.shuffle(shuffled)
+    return {
+        "forward": names,
+        "reverse": names[::-1],
+        "subpackages_first": [*imports, *names],
+        "subpackages_last": [*names, *imports, *names],
+        "to_dot_then_render": ["get:to_dot", "get:render"],
+        "import_render_then_render": ["import:render", "get:render", "get:to_dot"],
+        "shuffled": shuffled,
+    }
+
+
+ORDERS = _orders()
+
+
+@pytest.mark.parametrize("order", sorted(ORDERS))
+def test_every_public_name_in_any_order(order: str) -> None:
+    code = _PROBE.format(steps=ORDERS[order])
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"OK {len(sadsl.__all__)}"
+
+
+def test_import_sadsl_is_light() -> None:
+    code = (
+        "import sys, sadsl\n"
+        "heavy = {'numpy', 'matplotlib', 'graphviz', 'gymnasium', 'numba'} & set(sys.modules)\n"
+        "assert not heavy, heavy\n"
+    )
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, timeout=120)
+
+
+def test_render_after_to_dot_draws(tmp_path: Path) -> None:
+    """The reported bug: ``sadsl.render`` was the subpackage once ``to_dot`` had loaded it."""
+    code = (
+        "import sys, sadsl\n"
+        "c = sadsl.compile_spec(sadsl.load('specs/sequential.sa'))\n"
+        "sadsl.to_dot(c)\n"
+        "import sadsl.render.dot\n"
+        f"sadsl.render(c, {str(tmp_path / 'x.dot')!r})\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert "digraph" in (tmp_path / "x.dot").read_text()
+
+
+def test_unknown_names_still_raise_attribute_error() -> None:
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        sadsl.nope  # type: ignore[attr-defined]  # noqa: B018
+    assert "render" in dir(sadsl) or "render" in sadsl.__all__
