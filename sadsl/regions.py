@@ -440,25 +440,45 @@ def atom(space: Space, var: str, op: CmpOp, value: Num | Fraction) -> Region:
 
 
 def region_of(expr: Expr, space: Space, env: Mapping[str, Region]) -> Region:
-    """The region of a temporal-free predicate; region names are looked up in ``env``."""
-    match expr:
-        case BoolConst(value):
-            return space.full() if value else space.empty()
-        case Compare(var, _, value):
-            return atom(space, var, var_op(expr), value)
-        case RegionRef(name):
-            return env[name]
-        case Not(arg):
-            return ~region_of(arg, space, env)
-        case And(left, right):
-            a = region_of(left, space, env)
-            return a if a.empty else a & region_of(right, space, env)
-        case Or(left, right):
-            return region_of(left, space, env) | region_of(right, space, env)
-        case Implies(left, right):
-            return ~region_of(left, space, env) | region_of(right, space, env)
-        case _:
-            raise TypeError(f"temporal operator in a predicate: {type(expr).__name__}")
+    """The region of a temporal-free predicate; region names are looked up in ``env``.
+
+    Evaluated without recursion (a flat chain of thousands of ``&`` is a deep tree), in
+    the order of the recursive definition: ``a & b`` skips ``b`` when ``a`` is empty.
+    """
+    values: list[Region] = []  # operand results, innermost last
+    # (node, stage): 0 = to evaluate; 1 = its first operand is on ``values``; 2 = all are.
+    stack: list[tuple[Expr, int]] = [(expr, 0)]
+    while stack:
+        e, stage = stack.pop()
+        match e:
+            case BoolConst(value):
+                values.append(space.full() if value else space.empty())
+            case Compare(var, _, value):
+                values.append(atom(space, var, var_op(e), value))
+            case RegionRef(name):
+                values.append(env[name])
+            case Not(arg):
+                if stage == 0:
+                    stack += [(e, 2), (arg, 0)]
+                else:
+                    values.append(~values.pop())
+            case And(left, right) | Or(left, right) | Implies(left, right):
+                if stage == 0:
+                    stack += [(e, 1), (left, 0)]
+                elif stage == 1:
+                    if not (isinstance(e, And) and values[-1].empty):
+                        stack += [(e, 2), (right, 0)]
+                else:
+                    b, a = values.pop(), values.pop()
+                    if isinstance(e, And):
+                        values.append(a & b)
+                    elif isinstance(e, Or):
+                        values.append(a | b)
+                    else:
+                        values.append(~a | b)
+            case _:
+                raise TypeError(f"temporal operator in a predicate: {type(e).__name__}")
+    return values.pop()
 
 
 # -- distances (SEMANTICS.md D1.6, D2.2) ---------------------------------------------------

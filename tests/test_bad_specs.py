@@ -41,6 +41,7 @@ COVERED = {
     "E004",
     "E005",
     "E006",
+    "E007",
     "E101",
     "E102",
     "E103",
@@ -361,8 +362,8 @@ def test_regression_quoted_line_matches_reported_line(sep: str) -> None:
     [
         "var x : int [0, 5]\nregion A = x >= 3\nformula A U\n",
         "var x : int [0, 5]\nregion A = x >= 3 & (\n",
-        "var x : int [0, 5]\nregion F = x >= 3\nautomaton {\n  initial q\n  accepting q\n"
-        "  q -> q on F\n}\n",
+        "var x : int [0, 5]\nregion U = x >= 3\nautomaton {\n  initial q\n  accepting q\n"
+        "  q -> q on F U\n}\n",
     ],
 )
 def test_regression_edge_hint_only_for_edges(text: str) -> None:

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from strategies import formulas, predicates, specs
 
+from sadsl.checks import analyse
 from sadsl.errors import SpecSyntaxError
 from sadsl.ir import (
     Always,
@@ -191,3 +192,127 @@ def test_long_chains_parse_without_recursion_errors() -> None:
     terms = " & ".join(f"x >= {i}" for i in range(150))
     spec = parse(f"region A = {terms}\n")
     assert parse(format_spec(spec)) == spec
+
+
+# -- operator words as names (issue 18) -------------------------------------------------------
+
+GUARD_G = (
+    "var x : int [0, 5]\nregion G = x >= 3\nregion B = x <= 1\nautomaton {\n  initial q0\n"
+    "  accepting q1\n  q0 -> q1 on G & !B\n  q0 -> q0 on else\n  q1 -> q1 on true\n}\n"
+)
+
+
+@pytest.mark.parametrize("word", ["X", "F", "G", "U", "W", "R", "M"])
+def test_operator_words_are_names_in_guards(word: str) -> None:
+    text = GUARD_G.replace("G", word)
+    spec = parse(text)
+    assert [r.name for r in spec.regions] == [word, "B"]
+    assert [d.code for d in analyse(spec).errors] == []
+    body = spec.body
+    assert isinstance(body, Automaton)
+    assert body.edges[0].guard == And(RegionRef(word), Not(RegionRef("B")))
+
+
+@pytest.mark.parametrize(
+    ("text", "expr"),
+    [
+        ("G", RegionRef("G")),
+        ("G & B", And(RegionRef("G"), RegionRef("B"))),
+        ("F G", Eventually(RegionRef("G"))),
+        ("G G", Always(RegionRef("G"))),
+        ("X X", Next(RegionRef("X"))),
+        ("G U B", Until(RegionRef("G"), RegionRef("B"))),
+        ("U & F", And(RegionRef("U"), RegionRef("F"))),
+        ("A U U", Until(RegionRef("A"), RegionRef("U"))),
+        ("F[0,5] U", Eventually(RegionRef("U"), Bounds(Fraction(0), Fraction(5)))),
+        ("G[0,3] F", Always(RegionRef("F"), Bounds(Fraction(0), Fraction(3)))),
+        ("X >= 3", Compare("X", ">=", Fraction(3))),
+        ("U < 3", Compare("U", "<", Fraction(3))),
+        ("3 <= G", Compare("G", "<=", Fraction(3), var_first=False)),
+        ("F (U)", Eventually(RegionRef("U"))),
+        ('F "U"', Eventually(RegionRef("U"))),
+        ("!U -> G", Implies(Not(RegionRef("U")), RegionRef("G"))),
+        ("F G[0,2] A", Eventually(Always(RegionRef("A"), Bounds(Fraction(0), Fraction(2))))),
+    ],
+)
+def test_operator_words_in_formulas(text: str, expr: object) -> None:
+    """A word is the operator when an operand follows it, and a name otherwise."""
+    body = parse(f"formula {text}\n").body
+    assert isinstance(body, Formula)
+    assert body.expr == expr
+
+
+@pytest.mark.parametrize("prefix", ["X", "F", "G"])
+def test_until_right_after_a_prefix_operator_names_the_fix(prefix: str) -> None:
+    with pytest.raises(SpecSyntaxError) as info:
+        parse(f"var x : int [0, 3]\nregion U = x >= 1\nformula {prefix} U\n", "u.sa")
+    (d,) = info.value.diagnostics
+    assert d.code == "E002" and d.span is not None and (d.span.line, d.span.column) == (3, 12)
+    assert d.hint == (
+        f"'U' right after '{prefix}' is read as the operator 'until'; for a region or "
+        f'variable named U write {prefix} (U) or {prefix} "U"'
+    )
+
+
+def test_an_operator_word_without_operand_is_an_undeclared_name() -> None:
+    spec = parse("var x : int [0, 3]\nregion A = x >= 1\nformula A & G\n")
+    (d,) = analyse(spec).errors
+    assert d.code == "E105" and d.hint is not None
+    assert "'G' is read as a region name here because no operand follows it" in d.hint
+
+
+def test_canonical_form_quotes_operator_words() -> None:
+    """Quoted in the canonical form: unambiguous to a reader without the parsing rule."""
+    spec = parse(GUARD_G)
+    text = format_spec(spec)
+    assert 'region "G" = x >= 3' in text and 'q0 -> q1 on "G" & !B' in text
+    assert parse(text) == spec
+
+
+# -- escapes in quoted names (issue 19) -------------------------------------------------------
+
+
+def test_the_two_escapes() -> None:
+    spec = parse('region "a\\"b" = true\nregion "c\\\\nd" = true\n')
+    assert [r.name for r in spec.regions] == ['a"b', "c\\nd"]
+    assert parse(format_spec(spec)) == spec
+
+
+@pytest.mark.parametrize(("escape", "column"), [("\\n", 10), ("\\t", 10), ("\\q", 10)])
+def test_unknown_escapes_are_errors(escape: str, column: int) -> None:
+    with pytest.raises(SpecSyntaxError) as info:
+        parse(f'var x : int [0, 1]\nregion "a{escape}b" = x >= 1\n', "e.sa")
+    (d,) = info.value.diagnostics
+    assert d.code == "E007" and d.span is not None
+    assert (d.span.line, d.span.column, d.span.end_column) == (2, column, column + 2)
+    assert d.message == f"unknown escape '{escape}' in a quoted name"
+    assert d.hint is not None and f"write \\\\{escape[1]}" in d.hint
+
+
+def test_a_backslash_at_the_end_of_the_line_is_an_unclosed_name() -> None:
+    with pytest.raises(SpecSyntaxError) as info:
+        parse('region "a\\\n', "e.sa")
+    assert info.value.diagnostics[0].code == "E001"
+
+
+# -- flat chains are not nesting (issue 19) ---------------------------------------------------
+
+
+@pytest.mark.parametrize("op", ["&", "|", "->"])
+@pytest.mark.parametrize("n", [200, 5_000])
+def test_flat_chains_are_not_too_deep(op: str, n: int) -> None:
+    terms = f" {op} ".join(["x >= 1"] * n)
+    spec = parse(f"var x : int [0, 9]\nregion A = {terms}\nformula F[0,2] A\n")
+    assert analyse(spec).errors == ()
+
+
+def test_real_nesting_is_still_too_deep() -> None:
+    for text in ("(" * 201 + "x >= 1" + ")" * 201, "!" * 201 + "x >= 1", "X " * 201 + "x >= 1"):
+        with pytest.raises(SpecSyntaxError) as info:
+            parse(f"var x : int [0, 9]\nregion A = {text}\n")
+        assert info.value.diagnostics[0].code == "E004"
+    with pytest.raises(SpecSyntaxError) as info:  # until nests: a U (b U c)
+        parse("formula " + " U ".join(["A"] * 202) + "\n")
+    assert info.value.diagnostics[0].code == "E004"
+    nested = "(" * 150 + " & ".join(["x >= 1"] * 300) + ")" * 150
+    assert parse(f"var x : int [0, 9]\nregion A = {nested}\n").regions

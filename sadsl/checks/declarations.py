@@ -30,6 +30,18 @@ from ..regions import (
 from ..syntax.printer import format_expr, format_name, format_number
 from .base import CheckerBase, _did_you_mean, _q
 
+
+def _operator_word_hint(name: str) -> str | None:
+    """For ``formula G``: the word was read as a name because no operand follows it."""
+    if name not in ("X", "F", "G", "U"):
+        return None
+    example = {"X": "X A", "F": "F[0,10] A", "G": "G[0,10] A", "U": "A U B"}[name]
+    return (
+        f"'{name}' is read as a region name here because no operand follows it; "
+        f"the operator needs operands ({example}), or declare: region {name} = ..."
+    )
+
+
 __all__ = ["DeclarationChecks"]
 
 
@@ -141,6 +153,7 @@ class DeclarationChecks(CheckerBase):
                                 f"undeclared region {_q(name)} in {where}",
                                 e.span,
                                 _did_you_mean(name, region_names)
+                                or _operator_word_hint(name)
                                 or f"declare it: region {format_name(name)} = ...",
                             )
                 case Next() | Eventually() | Always() | Until():

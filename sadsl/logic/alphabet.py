@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 from ..ir import Always, And, BoolConst, Eventually, Expr, Implies, Next, Not, Or, Until
 from ..regions import Region, Space, region_of
-from .formula import strip_not, temporal_free_ids
+from .formula import expr_key, strip_not, temporal_free_ids
 
 __all__ = ["MAX_LETTERS", "Alphabet", "AlphabetTooLarge", "formula_atoms", "make_alphabet"]
 
@@ -52,14 +52,14 @@ class Alphabet:
 def formula_atoms(expr: Expr) -> tuple[Expr, ...]:
     """The atoms of ``expr`` in order of first occurrence (pre-order, left to right)."""
     free = temporal_free_ids(expr)
-    out: dict[Expr, None] = {}
+    out: dict[str, Expr] = {}  # by expr_key: structurally equal atoms are one
     stack = [expr]
     while stack:
         e = stack.pop()
         if id(e) in free:  # a maximal temporal-free subformula: do not look inside
             core, _ = strip_not(e)
             if not isinstance(core, BoolConst):
-                out.setdefault(core, None)
+                out.setdefault(expr_key(core), core)
             continue
         match e:
             case Not(arg) | Next(arg) | Eventually(arg) | Always(arg):
@@ -68,7 +68,7 @@ def formula_atoms(expr: Expr) -> tuple[Expr, ...]:
                 stack.extend((r, l))
             case _:
                 pass
-    return tuple(out)
+    return tuple(out.values())
 
 
 def make_alphabet(

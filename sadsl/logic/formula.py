@@ -42,6 +42,7 @@ from ..ir import (
     Until,
     iter_subexprs,
 )
+from ..syntax.printer import format_expr
 
 __all__ = [
     "AND",
@@ -56,6 +57,7 @@ __all__ = [
     "Node",
     "NodeId",
     "Table",
+    "expr_key",
     "strip_not",
     "temporal_free_ids",
 ]
@@ -92,6 +94,55 @@ def temporal_free_ids(expr: Expr) -> set[int]:
             case _:
                 pass
     return {id(e) for e in iter_subexprs(expr) if id(e) not in temporal}
+
+
+def expr_key(expr: Expr) -> str:
+    """A structural key of an IR expression: equal keys exactly for equal expressions.
+
+    Its canonical text (``parse(format_expr(e)) == e``), computed without recursion;
+    hashing the frozen IR nodes themselves recurses once per level of a deep tree.
+    """
+    return format_expr(expr)
+
+
+def _kind(e: Expr, neg: bool) -> int:
+    """AND or OR: the connective ``e`` (a Boolean operator) becomes in NNF under ``neg``."""
+    disjunctive = isinstance(e, Or | Implies)
+    return AND if disjunctive == neg else OR
+
+
+def _window(e: Eventually | Always | Until) -> tuple[int, int | None]:
+    if e.bounds is None:
+        return 0, None
+    return int(e.bounds.lo), int(e.bounds.hi)
+
+
+def _operands(e: Expr, neg: bool, free: set[int]) -> list[tuple[Expr, bool]]:
+    """The operands of ``e`` with their polarities; a chain of one connective is flattened."""
+    match e:
+        case Not(arg):
+            return [(arg, not neg)]
+        case Next(arg) | Eventually(arg) | Always(arg):
+            return [(arg, neg)]
+        case Until(left, right):
+            return [(left, neg), (right, neg)]
+        case And() | Or() | Implies():
+            kind = _kind(e, neg)
+            out: list[tuple[Expr, bool]] = []
+            todo: list[tuple[Expr, bool]] = [(e, neg)]
+            while todo:
+                node, pol = todo.pop()
+                if (
+                    isinstance(node, And | Or | Implies)
+                    and id(node) not in free
+                    and _kind(node, pol) == kind
+                ):
+                    left_pol = not pol if isinstance(node, Implies) else pol
+                    todo += [(node.right, pol), (node.left, left_pol)]
+                else:
+                    out.append((node, pol))
+            return out
+    raise TypeError(f"unexpected node {type(e).__name__}")
 
 
 class Table:
@@ -190,69 +241,62 @@ class Table:
         return self.unt(strong, lo, hi, left, right)
 
     # -- from the IR ----------------------------------------------------------------------
-    def from_expr(self, expr: Expr, atoms: Mapping[Expr, int]) -> NodeId:
-        """The NNF node of ``expr``; its temporal-free parts must be keys of ``atoms``.
+    def from_expr(self, expr: Expr, atoms: Mapping[str, int]) -> NodeId:
+        """The NNF node of ``expr``; ``atoms`` maps the :func:`expr_key` of each of its
+        temporal-free parts (without leading negations) to the atom's index.
 
-        Recursion follows the formula's depth (capped by the parser), one frame per level.
+        Evaluated without recursion: a flat chain of thousands of ``&`` is a deep IR tree.
+        A chain of one Boolean operator becomes one n-ary node at once.
         """
         free = temporal_free_ids(expr)
         memo: dict[tuple[int, bool], NodeId] = {}
-
-        def build(e: Expr, neg: bool) -> NodeId:
+        # (node, polarity, operands): operands None = to expand, else the (operand,
+        # polarity) pairs whose nodes are in ``memo`` by the time the entry is popped again.
+        stack: list[tuple[Expr, bool, list[tuple[Expr, bool]] | None]] = [(expr, False, None)]
+        while stack:
+            e, neg, operands = stack.pop()
             key = (id(e), neg)
-            got = memo.get(key)
-            if got is not None:
-                return got
+            if key in memo:
+                continue
+            if operands is not None:
+                memo[key] = self._combine(e, neg, [memo[id(c), n] for c, n in operands])
+                continue
             if id(e) in free:
                 core, flip = strip_not(e)
                 positive = flip == neg
                 if isinstance(core, BoolConst):
-                    out = TRUE if core.value == positive else FALSE
+                    memo[key] = TRUE if core.value == positive else FALSE
                 else:
-                    out = self.lit(atoms[core], positive)
-                memo[key] = out
-                return out
-            out = build_temporal(e, neg)
-            memo[key] = out
-            return out
+                    memo[key] = self.lit(atoms[expr_key(core)], positive)
+                continue
+            ops = _operands(e, neg, free)
+            stack.append((e, neg, ops))
+            stack.extend((c, n, None) for c, n in reversed(ops) if (id(c), n) not in memo)
+        return memo[id(expr), False]
 
-        def bounds(e: Eventually | Always | Until) -> tuple[int, int | None]:
-            if e.bounds is None:
-                return 0, None
-            return int(e.bounds.lo), int(e.bounds.hi)
-
-        def build_temporal(e: Expr, neg: bool) -> NodeId:
-            match e:
-                case Not(arg):
-                    return build(arg, not neg)
-                case And(l, r):
-                    parts = build(l, neg), build(r, neg)
-                    return self.disj(*parts) if neg else self.conj(*parts)
-                case Or(l, r):
-                    parts = build(l, neg), build(r, neg)
-                    return self.conj(*parts) if neg else self.disj(*parts)
-                case Implies(l, r):
-                    parts = build(l, not neg), build(r, neg)
-                    return self.conj(*parts) if neg else self.disj(*parts)
-                case Next(arg):
-                    return self.next(not neg, build(arg, neg))
-                case Eventually(arg):
-                    lo, hi = bounds(e)
-                    sub = build(arg, neg)
-                    return self.gl(False, lo, hi, sub) if neg else self.ev(True, lo, hi, sub)
-                case Always(arg):
-                    lo, hi = bounds(e)
-                    sub = build(arg, neg)
-                    if hi is None:  # unbounded G is weak: its negation is the strong F
-                        return self.ev(True, lo, hi, sub) if neg else self.gl(False, lo, hi, sub)
-                    return self.ev(False, lo, hi, sub) if neg else self.gl(True, lo, hi, sub)
-                case Until(l, r):
-                    lo, hi = bounds(e)
-                    return self.unt(not neg, lo, hi, build(l, neg), build(r, neg))
-                case _:
-                    raise TypeError(f"unexpected node {type(e).__name__}")
-
-        return build(expr, False)
+    def _combine(self, e: Expr, neg: bool, parts: list[NodeId]) -> NodeId:
+        """The node of ``e`` (under ``neg``) from the nodes of its operands."""
+        match e:
+            case Not():
+                return parts[0]
+            case And() | Or() | Implies():
+                return self.disj(*parts) if _kind(e, neg) == OR else self.conj(*parts)
+            case Next():
+                return self.next(not neg, parts[0])
+            case Eventually():
+                lo, hi = _window(e)
+                return self.gl(False, lo, hi, parts[0]) if neg else self.ev(True, lo, hi, parts[0])
+            case Always():
+                lo, hi = _window(e)
+                if hi is None:  # unbounded G is weak: its negation is the strong F
+                    return (
+                        self.ev(True, lo, hi, parts[0]) if neg else self.gl(False, lo, hi, parts[0])
+                    )
+                return self.ev(False, lo, hi, parts[0]) if neg else self.gl(True, lo, hi, parts[0])
+            case Until():
+                lo, hi = _window(e)
+                return self.unt(not neg, lo, hi, parts[0], parts[1])
+        raise TypeError(f"unexpected node {type(e).__name__}")
 
     # -- implication ------------------------------------------------------------------------
     def implies(self, a: NodeId, b: NodeId) -> bool:

@@ -30,7 +30,7 @@ from collections.abc import Iterable, Sequence
 from typing import TypeAlias
 
 from ..ir import Expr
-from .formula import AND, EV, FALSE, GL, LIT, NEXT, OR, TRUE, UNT, NodeId, Table
+from .formula import AND, EV, FALSE, GL, LIT, NEXT, OR, TRUE, UNT, NodeId, Table, expr_key
 
 __all__ = ["DNF", "D_FALSE", "D_TRUE", "LitId", "ResidualTooLarge", "Residuals", "Term"]
 
@@ -64,7 +64,7 @@ class Residuals:
         self._possible: dict[tuple[int, int], bool] = {}
         self._via_body: dict[tuple[Term, LitId], bool] = {}
         self._term_implies_memo: dict[tuple[Term, Term], bool] = {}
-        self.root = self.table.from_expr(expr, {a: i for i, a in enumerate(atoms)})
+        self.root = self.table.from_expr(expr, {expr_key(a): i for i, a in enumerate(atoms)})
         self.max_terms = max_terms
         self.lits: list[tuple[bool, NodeId]] = []  # (strong, node)
         self._lit_ids: dict[tuple[bool, NodeId], LitId] = {}

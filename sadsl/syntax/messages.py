@@ -20,8 +20,7 @@ _WORDS = {
     "_NL": "end of line",
     "$END": "end of file",
 }
-_TEMPORAL = {"X", "F", "G", "U"}
-_RESERVED_DECL = re.compile(r"^\s*(region|var)\s+(X|F|G|U)\b", re.MULTILINE)
+_BARE_PREFIX = re.compile(r"(?:^|[^A-Za-z0-9_\"\]])([XFG])[ \t\f]*\Z")
 _BODY = re.compile(r"^\s*(automaton|formula)\b", re.MULTILINE)
 _CHAR_HINTS = {
     "=": "compare with '=='",
@@ -85,14 +84,23 @@ def _accepted(err: UnexpectedInput, parser: Lark) -> set[str] | None:
     return out
 
 
-def _previous(err: UnexpectedInput) -> str | None:
+def _previous_token(err: UnexpectedInput) -> Token | None:
     state = getattr(err, "state", None)
     stack = getattr(state, "value_stack", None)
     if stack:
         top = stack[-1]
         if isinstance(top, Token):
-            return str(top)
+            return top
     return None
+
+
+def _until_after_prefix(err: UnexpectedInput, text: str) -> str | None:
+    """The operator word before a 'U' that was read as 'until' (``F U`` with a region U)."""
+    prev = _previous_token(err)
+    if prev is None or prev.type != "UNTIL_OP" or prev.start_pos is None:
+        return None
+    m = _BARE_PREFIX.search(text, 0, prev.start_pos)
+    return m.group(1) if m else None
 
 
 def _describe_token(tok: Token) -> str:
@@ -111,13 +119,13 @@ def _span_at(source: SourceFile, line: int, column: int, width: int = 1) -> Span
 
 
 def _token_hint(
-    tok: Token, expected: set[str], previous: str | None, body_before: bool, text: str
+    tok: Token, expected: set[str], previous: str | None, body_before: bool, prefix: str | None
 ) -> str | None:
     value = str(tok)
-    if value in _TEMPORAL and ("NAME" in expected or "STRING" in expected):
+    if prefix is not None:
         return (
-            f"'{value}' is a temporal operator (X, F, G, U are reserved); "
-            f'to use it as a name, quote it: "{value}"'
+            f"'U' right after '{prefix}' is read as the operator 'until'; for a region or "
+            f'variable named U write {prefix} (U) or {prefix} "U"'
         )
     if value in ("automaton", "formula") and body_before:
         return "a spec has one body: either one 'automaton { ... }' block or one 'formula'"
@@ -145,14 +153,45 @@ def _token_hint(
         return "comparisons are 'variable OP number' or 'number OP variable'"
     if tok.type == "NAME" and "_NL" in expected:
         return "put one statement per line; wrap long expressions in parentheses"
-    reserved = _RESERVED_DECL.search(text)
-    if reserved is not None:
-        word = reserved.group(2)
-        return (
-            f"'{word}' is declared as a name but is also a temporal operator; "
-            f'write it quoted everywhere: "{word}"'
-        )
     return None
+
+
+def _bad_escape(text: str, quote: int) -> int | None:
+    """The offset of the first backslash that is not an escape in the quoted name at ``quote``."""
+    i = quote + 1
+    while i < len(text) and text[i] not in '"\n':
+        if text[i] == "\\":
+            if i + 1 >= len(text) or text[i + 1] in "\r\n":
+                return None  # the name is not closed on its line: that is the error
+            if text[i + 1] not in '"\\':
+                return i
+            i += 1
+        i += 1
+    return None
+
+
+def _escape_error(
+    source: SourceFile, text: str, at: int, notes: tuple[str, ...]
+) -> SpecSyntaxError:
+    before = text[:at]
+    line = before.count("\n") + 1
+    column = at - (before.rfind("\n") + 1) + 1
+    nxt = text[at + 1 : at + 2]
+    shown = "\\" + (nxt if nxt.isprintable() else f"u{ord(nxt):04x}")
+    span = _span_at(source, line, column, 2)
+    return SpecSyntaxError(
+        [
+            Diagnostic(
+                "error",
+                "E007",
+                f"unknown escape '{shown}' in a quoted name",
+                span,
+                'the escapes in quoted names are \\" (a quote) and \\\\ (a backslash); '
+                f"for a backslash followed by {nxt!r} write \\\\{nxt}",
+                notes,
+            )
+        ]
+    )
 
 
 def _unclosed(open_brackets: Sequence[Token], line: int | None) -> tuple[str, ...]:
@@ -180,6 +219,10 @@ def syntax_error(
     if isinstance(err, UnexpectedCharacters):
         at = err.pos_in_stream if isinstance(err.pos_in_stream, int) else -1
         ch = text[at] if 0 <= at < len(text) else ""
+        if ch == '"' and "STRING" in (err.allowed or ()):
+            bad = _bad_escape(text, at)
+            if bad is not None:
+                return _escape_error(source, text, bad, notes)
         shown = ch if ch.isprintable() else f"\\u{ord(ch):04x}" if ch else "?"
         expected = _accepted(err, parser) or set(err.allowed or ())
         msg = f"unexpected character '{shown}'"
@@ -208,7 +251,14 @@ def syntax_error(
                 column = len(line_text.split("#")[0].rstrip()) + 1 if line_text.strip() else column
             span = _span_at(source, line, column, width)
             code = "E003" if tok.type == "_NL" and str(tok) == "" else "E002"
-        hint = _token_hint(tok, expected, _previous(err), body_before, text)
+        prev = _previous_token(err)
+        hint = _token_hint(
+            tok,
+            expected,
+            None if prev is None else str(prev),
+            body_before,
+            _until_after_prefix(err, text),
+        )
         return SpecSyntaxError([Diagnostic("error", code, msg, span, hint, notes)])
     if isinstance(err, UnexpectedEOF):
         line, column = source.end()

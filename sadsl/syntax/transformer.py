@@ -43,6 +43,9 @@ from ..ir import (
 __all__ = ["MAX_DEPTH", "MAX_NUMBER_CHARS", "TransformLimit", "tree_to_spec"]
 
 MAX_DEPTH = 200
+# Chains of these operators are flat lists (evaluated without recursion downstream);
+# ``a U b U c`` is ``a U (b U c)``, real nesting, and counts one level per operator.
+_CHAINS = frozenset({"conj", "disj", "implies"})
 MAX_NUMBER_CHARS = 40
 _UNESCAPE = re.compile(r"\\(.)")
 
@@ -261,21 +264,26 @@ class _Builder:
         """Parentheses leave no node; they only widen the span of what they enclose."""
         return dataclasses.replace(expr, span=self.span(lpar, rpar))
 
-    def eventually(self, op: Token, bounds: Bounds | None, arg: Expr) -> Eventually:
+    def eventually(self, op: Token, *rest: Any) -> Eventually:
+        """``F[a,b] arg`` or ``F arg`` (two grammar alternatives: see the grammar)."""
+        bounds, arg = rest if len(rest) == 2 else (None, rest[0])
         return Eventually(arg, bounds, self.span(op, arg))
 
-    def always(self, op: Token, bounds: Bounds | None, arg: Expr) -> Always:
+    def always(self, op: Token, *rest: Any) -> Always:
+        """``G[a,b] arg`` or ``G arg``."""
+        bounds, arg = rest if len(rest) == 2 else (None, rest[0])
         return Always(arg, bounds, self.span(op, arg))
 
-    def until(self, left: Expr, bounds: Bounds | None, right: Expr) -> Until:
+    def until(self, left: Expr, op: Token, bounds: Bounds | None, right: Expr) -> Until:
         return Until(left, right, bounds, self.span(left, right))
 
 
 def tree_to_spec(tree: Tree[Token], source: SourceFile) -> Spec:
     """Transform bottom-up without recursion (the depth limit protects later stages).
 
-    Raises :class:`TransformLimit` for trees deeper than MAX_DEPTH (the IR is processed
-    recursively downstream) and for number literals longer than MAX_NUMBER_CHARS.
+    Raises :class:`TransformLimit` for expressions nested more than MAX_DEPTH levels deep
+    (a chain of one binary operator counts as one level) and for number literals longer
+    than MAX_NUMBER_CHARS.
     """
     builder = _Builder(source)
     results: dict[int, Any] = {}
@@ -291,7 +299,10 @@ def tree_to_spec(tree: Tree[Token], source: SourceFile) -> Spec:
             stack.append((node, depth, True))
             for child in node.children:
                 if isinstance(child, Tree):
-                    stack.append((child, depth + 1, False))
+                    # A chain of one operator (a & b & c, a -> b -> c) is one level, not
+                    # one per operand: it is a flat list, not nesting.
+                    chained = child.data == node.data and node.data in _CHAINS
+                    stack.append((child, depth if chained else depth + 1, False))
                 elif (
                     isinstance(child, Token)
                     and child.type == "NUMBER"
