@@ -78,25 +78,32 @@ CASES: dict[str, tuple[Callable[[], str], bool]] = {  # name -> (spec, also comp
 }
 
 
-def run(name: str) -> tuple[str, float]:
-    """(outcome, seconds): 'ok' or the first error code."""
+def run(name: str) -> tuple[str, float, float]:
+    """(outcome, wall seconds, cpu seconds); the outcome is 'ok' or the first error code.
+
+    Like ``sadsl check`` (parse + analyse), or ``sadsl compile`` (parse + compile_spec,
+    which checks the spec itself) for the cases that also compile.
+    """
     make, also_compile = CASES[name]
     text = make()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
+    errors: list[str]
     try:
         spec = parse(text, f"<{name}>")
-        errors = [d.code for d in analyse(spec).diagnostics if d.severity == "error"]
-        if not errors and also_compile:
+        if also_compile:
             compile_spec(spec)
+            errors = []
+        else:
+            errors = [d.code for d in analyse(spec).diagnostics if d.severity == "error"]
     except SadslError as exc:
         errors = [d.code for d in exc.diagnostics]
-    return (errors[0] if errors else "ok"), time.perf_counter() - t0
+    return (errors[0] if errors else "ok"), time.perf_counter() - t0, time.process_time() - c0
 
 
 def main(names: list[str]) -> None:
     for name in names or list(CASES):
-        outcome, seconds = run(name)
-        print(f"{name:28} {outcome:6} {seconds:8.2f} s", flush=True)
+        outcome, wall, cpu = run(name)
+        print(f"{name:28} {outcome:6} {wall:8.2f} s wall {cpu:8.2f} s cpu", flush=True)
 
 
 if __name__ == "__main__":

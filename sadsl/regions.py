@@ -318,6 +318,57 @@ def _merge_neighbours(boxes: list[Box], kinds: Sequence[str]) -> list[Box]:
     return boxes
 
 
+def _boxes_meet(a: Box, b: Box) -> bool:
+    """Whether two boxes share a point (``_box_meet(a, b) is not None``, without building it)."""
+    for x, y in zip(a, b, strict=True):
+        if x.lo > y.lo:
+            lo, lo_open = x.lo, x.lo_open
+        elif y.lo > x.lo:
+            lo, lo_open = y.lo, y.lo_open
+        else:
+            lo, lo_open = x.lo, x.lo_open or y.lo_open
+        if x.hi < y.hi:
+            hi, hi_open = x.hi, x.hi_open
+        elif y.hi < x.hi:
+            hi, hi_open = y.hi, y.hi_open
+        else:
+            hi, hi_open = x.hi, x.hi_open or y.hi_open
+        if lo > hi or (lo == hi and (lo_open or hi_open)):
+            return False
+    return True
+
+
+# Above this much work, A - B splits each piece of A only by the boxes of B that meet it
+# (below it: the one-box-of-B-at-a-time loop, whose box lists the golden files show).
+_SEQUENTIAL_WORK = 4096
+
+
+def _subtract_many(
+    boxes: Sequence[Box], cut: Sequence[Box], kinds: Sequence[str]
+) -> tuple[Box, ...]:
+    """The union of ``boxes`` minus the union of ``cut``, in near-linear time for sparse cuts.
+
+    Each piece is split by the first cut box that meets it; its parts then only look at
+    the remaining cut boxes that meet *them*, so a box is compared with the cut boxes
+    near it instead of all of them.  Raises RegionTooComplex beyond MAX_BOXES boxes.
+    """
+    out: dict[Box, None] = {}
+    for r in boxes:
+        stack: list[tuple[Box, list[Box]]] = [(r, [g for g in cut if _boxes_meet(r, g)])]
+        while stack:
+            piece, near = stack.pop()
+            if not near:
+                if not _box_empty(piece):
+                    out[piece] = None
+                    if len(out) > MAX_BOXES:
+                        raise RegionTooComplex(f"region needs more than {MAX_BOXES} boxes")
+                continue
+            g, rest = near[0], near[1:]
+            for part in reversed(_box_minus(piece, g, kinds)):
+                stack.append((part, [h for h in rest if _boxes_meet(part, h)]))
+    return _simplify(list(out), kinds)
+
+
 @dataclass(frozen=True, slots=True)
 class Region:
     """A finite union of boxes in ``space`` (boxes may overlap)."""
@@ -342,6 +393,10 @@ class Region:
 
     def __sub__(self, other: Region) -> Region:
         kinds = self._kinds()
+        # The loop below costs about |other| x |rest|, and rest grows by up to 2n boxes
+        # per box of other.
+        if len(other.boxes) * (len(self.boxes) + len(other.boxes)) > _SEQUENTIAL_WORK:
+            return Region(self.space, _subtract_many(self.boxes, other.boxes, kinds))
         rest = list(self.boxes)
         for g in other.boxes:
             nxt: list[Box] = []
@@ -439,17 +494,47 @@ def atom(space: Space, var: str, op: CmpOp, value: Num | Fraction) -> Region:
     return Region(space, tuple((*base[:i], m, *base[i + 1 :]) for m in parts))
 
 
+_LONG_UNION = 16  # a chain of more | than this is joined at once, not one by one
+
+
+def _or_operands(expr: Or) -> list[Expr]:
+    """The operands of the maximal tree of ``|`` at ``expr``, left to right."""
+    out: list[Expr] = []
+    stack: list[Expr] = [expr]
+    while stack:
+        e = stack.pop()
+        if isinstance(e, Or):
+            stack += [e.right, e.left]
+        else:
+            out.append(e)
+    return out
+
+
 def region_of(expr: Expr, space: Space, env: Mapping[str, Region]) -> Region:
     """The region of a temporal-free predicate; region names are looked up in ``env``.
 
     Evaluated without recursion (a flat chain of thousands of ``&`` is a deep tree), in
-    the order of the recursive definition: ``a & b`` skips ``b`` when ``a`` is empty.
+    the order of the recursive definition: ``a & b`` skips ``b`` when ``a`` is empty.  A
+    chain of more than _LONG_UNION ``|`` is joined in one step (linear, not quadratic).
     """
     values: list[Region] = []  # operand results, innermost last
-    # (node, stage): 0 = to evaluate; 1 = its first operand is on ``values``; 2 = all are.
+    # (node, stage): 0 = to evaluate; 1 = its first operand is on ``values``; 2 = all are;
+    # -k: the k operands of a long chain of | are, to be joined at once.
     stack: list[tuple[Expr, int]] = [(expr, 0)]
     while stack:
         e, stage = stack.pop()
+        if stage < 0:
+            parts = values[stage:]
+            del values[stage:]
+            boxes = [b for r in parts for b in r.boxes]
+            values.append(Region(space, _simplify(boxes, space.kinds)))
+            continue
+        if stage == 0 and isinstance(e, Or):
+            operands = _or_operands(e)
+            if len(operands) > _LONG_UNION:
+                stack.append((e, -len(operands)))
+                stack.extend((o, 0) for o in reversed(operands))
+                continue
         match e:
             case BoolConst(value):
                 values.append(space.full() if value else space.empty())

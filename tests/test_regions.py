@@ -11,10 +11,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import eval_pred
 
+import sadsl.regions as regions_module
 from sadsl.ir import CMP_OPS, And, BoolConst, Compare, Expr, Implies, Not, Or
 from sadsl.regions import (
+    Interval,
     Region,
     Space,
+    VarDomain,
+    _subtract_many,
     atom,
     contains,
     enumerate_points,
@@ -235,3 +239,98 @@ def test_empty_domain_space_is_empty() -> None:
     sp = Space.of([("x", "int", 3, 1)])
     assert sp.full().empty
     assert atom(sp, "x", ">=", 0).empty
+
+
+# -- the fast paths for large inputs (issue 19) -----------------------------------------------
+
+CUBE = Space.of([("x", "int", 0, 5), ("y", "int", 0, 5), ("z", "int", 0, 3)])
+CUBE_POINTS = list(enumerate_points(CUBE))
+HALF = Space.of([("x", "real", 0, 4), ("y", "int", 0, 3)])
+HALF_POINTS = [(Fraction(k, 4), j) for k in range(17) for j in range(4)]
+
+
+def _boxes(space: Space) -> st.SearchStrategy[Region]:
+    """Unions of up to 12 random boxes (with open ends on real axes)."""
+
+    def interval(v: object, lo: int, hi: int, lo_open: bool, hi_open: bool) -> Interval:
+        assert isinstance(v, VarDomain)
+        a, b = sorted((lo, hi))
+        if v.kind == "int":
+            return Interval(max(a, int(v.lo)), min(b, int(v.hi)))
+        return Interval(Fraction(a, 2), Fraction(b, 2), lo_open, hi_open)
+
+    box = st.tuples(
+        *[
+            st.builds(
+                interval,
+                st.just(v),
+                st.integers(-1, 8),
+                st.integers(-1, 8),
+                st.booleans(),
+                st.booleans(),
+            )
+            for v in space.variables
+        ]
+    )
+    return st.lists(box, max_size=12).map(
+        lambda bs: Region(space, tuple(b for b in bs if not any(i.empty for i in b)))
+    )
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.data())
+def test_subtracting_many_boxes_is_set_difference(data: st.DataObject) -> None:
+    """The near-linear A - B (used for large B) against enumeration and the plain loop."""
+    for space, points in ((CUBE, CUBE_POINTS), (HALF, HALF_POINTS)):
+        a, b = data.draw(_boxes(space)), data.draw(_boxes(space))
+        fast = Region(space, _subtract_many(a.boxes, b.boxes, space.kinds))
+        want = members(a, points) - members(b, points)  # type: ignore[arg-type]
+        assert members(fast, points) == want  # type: ignore[arg-type]
+        assert members(a - b, points) == want  # type: ignore[arg-type]
+        assert len(set(fast.boxes)) == len(fast.boxes)
+
+
+def test_large_subtractions_take_the_fast_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[int] = []
+    real = regions_module._subtract_many
+
+    def spy(*args: object) -> tuple[object, ...]:
+        calls.append(1)
+        return real(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(regions_module, "_subtract_many", spy)
+    space = Space.of([("x", "int", 0, 9), ("y", "int", 0, 9), ("z", "int", 0, 3)])
+    cells = {(i, j, (i * j) % 4) for i in range(10) for j in range(10)}
+    union = Region(
+        space, tuple((Interval(a, a), Interval(b, b), Interval(c, c)) for a, b, c in cells)
+    )
+    rest = space.full() - union
+    assert calls, "100 x (1 + 100) box pairs should use the fast subtraction"
+    every = list(enumerate_points(space))
+    assert members(rest, every) == set(every) - cells  # type: ignore[arg-type]
+
+
+def test_long_unions_are_joined_at_once() -> None:
+    """A chain of 3,000 '|' (once quadratic) gives exactly its points, and fast."""
+    pts = sorted({(i * 7 % 100, i * 13 % 100, i * 29 % 100) for i in range(3000)})
+    space = Space.of([("x", "int", 0, 99), ("y", "int", 0, 99), ("z", "int", 0, 99)])
+    text = " | ".join(f"(x == {a} & y == {b} & z == {c})" for a, b, c in pts)
+    expr = parse(f"var x : int [0, 99]\nregion P = {text}\n").regions[0].expr
+    region = region_of(expr, space, {})
+    assert len(region.boxes) == len(pts)
+    assert {witness(Region(space, (b,))) for b in region.boxes} == set(pts)
+    rest = space.full() - region
+    assert all(not contains(rest, p) for p in pts[:50])
+    assert contains(rest, (0, 0, 1)) == ((0, 0, 1) not in pts)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(int_predicates(), min_size=17, max_size=24))
+def test_long_union_is_the_union(parts: list[Expr]) -> None:
+    expr: Expr = parts[0]
+    for p in parts[1:]:
+        expr = Or(expr, p)
+    want: set[tuple[object, ...]] = set()
+    for p in parts:
+        want |= truth(p, GRID.names, POINTS)  # type: ignore[arg-type]
+    assert members(region_of(expr, GRID, {}), POINTS) == want  # type: ignore[arg-type]

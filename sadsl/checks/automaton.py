@@ -113,6 +113,7 @@ class AutomatonChecks(DeclarationChecks):
             ok = False
         # Guards: names, temporal operators, at most one else per location.
         else_seen: set[LocName] = set()
+        clean: set[int] = set()  # guard objects checked already without any diagnostic
         for idx, e in enumerate(auto.edges):
             if isinstance(e.guard, Else):
                 if e.src in else_seen:
@@ -125,11 +126,16 @@ class AutomatonChecks(DeclarationChecks):
                     edge_ok[idx] = False
                 else_seen.add(e.src)
                 continue
+            if id(e.guard) in clean and not warn_constants:
+                continue
+            before = len(self.diags)
             good = self.expression(
                 e.guard,
                 f"the guard of {format_name(e.src)} -> {format_name(e.dst)}",
                 temporal_ok=False,
             )
+            if good and len(self.diags) == before:
+                clean.add(id(e.guard))
             edge_ok[idx] &= good
             if good and warn_constants:
                 self.constants(e.guard, space)
@@ -164,6 +170,13 @@ class AutomatonChecks(DeclarationChecks):
         explicit_guards: dict[int, list[Expr]] = {}
         else_edges: list[Edge] = []
         current: Edge | None = None
+        # A translated formula repeats a few guard objects over thousands of locations:
+        # regions, else parts, overlaps and completeness are computed once per object
+        # (the objects live as long as ``auto``, so their ids are stable keys).
+        guard_regions: dict[int, Region] = {}
+        rest_of: dict[tuple[int, ...], Region] = {}
+        self.meets.clear()
+        self.missing.clear()
         try:
             for e, good in zip(auto.edges, edge_ok, strict=True):
                 current = e
@@ -172,7 +185,9 @@ class AutomatonChecks(DeclarationChecks):
                 if isinstance(e.guard, Else):
                     else_edges.append(e)
                     continue
-                r = region_of(e.guard, space, env)
+                r = guard_regions.get(id(e.guard))
+                if r is None:
+                    r = guard_regions[id(e.guard)] = region_of(e.guard, space, env)
                 src, dst = index[e.src], index[e.dst]
                 if r.empty:
                     self.warn(
@@ -189,9 +204,14 @@ class AutomatonChecks(DeclarationChecks):
             for e in else_edges:
                 current = e
                 src, dst = index[e.src], index[e.dst]
-                r = space.full()
-                for covered in explicit_regions.get(src, []):
-                    r = r - covered
+                covers = explicit_regions.get(src, [])
+                key = tuple(id(c) for c in covers)
+                r = rest_of.get(key)
+                if r is None:
+                    r = space.full()
+                    for covered in covers:
+                        r = r - covered
+                    rest_of[key] = r
                 guard: Expr = BoolConst(True)
                 others = explicit_guards.get(src, [])
                 if others:
@@ -326,7 +346,10 @@ class AutomatonChecks(DeclarationChecks):
         overlaps = 0
         for i in range(len(explicit)):
             for j in range(i + 1, len(explicit)):
-                both = explicit[i][1] & explicit[j][1]
+                a_r, b_r = explicit[i][1], explicit[j][1]
+                both = self.meets.get((id(a_r), id(b_r)))
+                if both is None:
+                    both = self.meets[id(a_r), id(b_r)] = a_r & b_r
                 if both.empty:
                     continue
                 overlaps += 1
@@ -357,9 +380,14 @@ class AutomatonChecks(DeclarationChecks):
             )
         missing = space.empty()
         if not has_else and not space.empty_domain:
-            missing = space.full()
-            for e in out:
-                missing = missing - e.region
+            key = tuple(id(e.region) for e in out)
+            got = self.missing.get(key)
+            if got is None:
+                got = space.full()
+                for e in out:
+                    got = got - e.region
+                self.missing[key] = got
+            missing = got
         if not missing.empty:
             pt = witness(missing)
             assert pt is not None

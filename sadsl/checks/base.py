@@ -60,6 +60,12 @@ class CheckerBase:
         self.bad_vars: set[str] = set()  # declared, but unusable (reported already)
         self.bad_regions: set[str] = set()
         self.space = Space(())
+        # Declared names, computed once (the checks look names up once per expression).
+        self.var_names = frozenset(v.name for v in spec.variables)
+        self.region_names = frozenset(r.name for r in spec.regions)
+        # Per automaton check: overlaps and uncovered parts, by the ids of the regions.
+        self.meets: dict[tuple[int, int], Region] = {}
+        self.missing: dict[tuple[int, ...], Region] = {}
 
     def error(
         self,

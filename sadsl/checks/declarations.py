@@ -101,8 +101,7 @@ class DeclarationChecks(CheckerBase):
     def expression(self, expr: Expr, where: str, *, temporal_ok: bool) -> bool:
         """Names, numbers, operator placement; returns whether the expression is usable."""
         ok = True
-        var_names = {v.name for v in self.spec.variables}
-        region_names = {r.name for r in self.spec.regions}
+        var_names, region_names = self.var_names, self.region_names
         reported_temporal = False
         for e in iter_subexprs(expr):
             match e:

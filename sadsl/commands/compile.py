@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
     dense = {"auto": None, "yes": True, "no": False}[args.dense]
     with formula_limits(args):
-        spec = load_spec(args.spec)
+        spec = load_spec(args.spec, check=False)  # compile_spec checks it (once)
         compiled = compile_spec(
             spec, metric=args.metric, region_distance=args.region_distance, dense=dense
         )

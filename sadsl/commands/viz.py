@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
 
     _check_output(args)
     with formula_limits(args):
-        spec = load_spec(args.spec)
+        spec = load_spec(args.spec, check=False)  # compile_spec checks it (once)
         compiled = compile_spec(spec, metric=args.metric, region_distance=args.region_distance)
     walls = start = None
     if args.task:

@@ -63,11 +63,15 @@ def dense_tables(
     if (nxt < 0).any():  # pragma: no cover - checks guarantee completeness
         raise AssertionError("the automaton is not complete")
     pot = np.full((n, *shape), np.inf)
+    # A translated formula shares a few region objects among thousands of edges.
+    distances: dict[int, NDArray[np.float64]] = {}
     for i, e in enumerate(auto.edges):
         q = e.src
         if q in auto.accepting or eta[q] == math.inf or phi_sym[i] == math.inf:
             continue
-        cand = vpd_grid(e.region, metric)  # a fresh array: updated in place below
+        if id(e.region) not in distances:
+            distances[id(e.region)] = vpd_grid(e.region, metric)
+        cand = distances[id(e.region)].copy()  # updated in place below
         cand += phi_sym[i]
         if eta[q] == eta[e.dst]:
             cand[nxt[q] == e.dst] = np.inf  # the paper's filter K(s,q), exact satisfaction

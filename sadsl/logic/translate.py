@@ -208,24 +208,34 @@ def _space_and_env(spec: Spec) -> tuple[Space, dict[str, Region]]:
     """The domain and the regions of a checked spec (regions in dependency order)."""
     space = Space.of([(v.name, v.kind, v.lo, v.hi) for v in spec.variables])
     exprs: dict[str, Expr] = {r.name: r.expr for r in spec.regions}
+    deps = {
+        name: [e.name for e in iter_subexprs(expr) if isinstance(e, RegionRef)]
+        for name, expr in exprs.items()
+    }
     env: dict[str, Region] = {}
-    while len(env) < len(exprs):
-        progressed = False
-        for name, expr in exprs.items():
+    for root in exprs:  # depth-first, dependencies first, without recursion
+        stack = [root]
+        on_path: set[str] = set()
+        while stack:
+            name = stack[-1]
             if name in env:
+                stack.pop()
                 continue
-            refs = {e.name for e in iter_subexprs(expr) if isinstance(e, RegionRef)}
-            if refs <= env.keys():
-                env[name] = region_of(expr, space, env)
-                progressed = True
-        if not progressed:
-            missing = sorted(exprs.keys() - env.keys())
-            raise SpecError.single(
-                "E107",
-                f"regions {', '.join(missing)} cannot be resolved",
-                spec.span,
-                "run 'sadsl check' on the spec first",
-            )
+            on_path.add(name)
+            todo = [d for d in deps[name] if d not in env]
+            if any(d in on_path or d not in exprs for d in todo):
+                raise SpecError.single(
+                    "E107",
+                    f"region {name} cannot be resolved (a cycle or an undeclared region)",
+                    spec.span,
+                    "run 'sadsl check' on the spec first",
+                )
+            if todo:
+                stack.extend(todo)
+                continue
+            env[name] = region_of(exprs[name], space, env)
+            on_path.discard(name)
+            stack.pop()
     return space, env
 
 
