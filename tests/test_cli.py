@@ -88,7 +88,9 @@ def test_fmt_modes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     src.write_text("var   x:int[0,3]  # c\nregion A=(x>=1)\nformula F A\n")
     assert main(["fmt", "--check", str(src)]) == 1
     assert main(["fmt", str(src)]) == 0
-    assert capsys.readouterr().out == "var x : int [0, 3]\n\nregion A = x >= 1\n\nformula F A\n"
+    assert (
+        capsys.readouterr().out == "var x : int [0, 3]  # c\n\nregion A = x >= 1\n\nformula F A\n"
+    )
     assert main(["fmt", "-w", str(src)]) == 0
     assert main(["fmt", "--check", str(src)]) == 0
     assert not list(tmp_path.glob(".*.tmp"))

@@ -162,6 +162,7 @@ def test_import_rules(name: str, path: Path) -> None:
                 "tempfile",
                 "gc",
                 "contextvars",
+                "threading",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"

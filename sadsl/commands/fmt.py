@@ -11,7 +11,6 @@ from .common import (
     add_max_locations,
     err,
     formula_limits,
-    load_spec,
     read_spec_text,
 )
 
@@ -51,22 +50,33 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from ..support.outputs import atomic_write_text
-    from ..syntax import format_spec
+    from ..syntax import format_source
 
     status = EXIT_OK
     for path in args.files:
-        spec = load_spec(path, check=args.expand)
-        if args.expand:
-            from ..logic import expand_spec
-
-            spec = expand_spec(spec)
-        text = format_spec(spec)
+        source = read_spec_text(path)
+        text = _expanded(source, path) if args.expand else format_source(source, path)
         if args.write:
-            atomic_write_text(path, text)
+            if text != source:
+                atomic_write_text(path, text)
         elif args.check:
-            if read_spec_text(path) != text:
+            if source != text:
                 err(f"{path}: not in canonical form (run 'sadsl fmt -w {path}')")
                 status = EXIT_ERRORS
         else:
             sys.stdout.write(text)
     return status
+
+
+def _expanded(source: str, path: str) -> str:
+    """The canonical text with a formula replaced by its automaton (comments kept)."""
+    from ..checks import analyse
+    from ..errors import SpecError
+    from ..logic import expand_spec
+    from ..syntax import format_spec, parse_with_layout
+
+    spec, layout = parse_with_layout(source, path)
+    errors = analyse(spec).errors
+    if errors:
+        raise SpecError(errors)
+    return format_spec(expand_spec(spec), layout)

@@ -248,4 +248,5 @@ def expand_spec(spec: Spec, *, max_locations: int | None = None) -> Spec:
         return spec
     space, env = _space_and_env(spec)
     auto = translate_formula(spec.body, space, env, max_locations=max_locations)
-    return dataclasses.replace(spec, body=auto)
+    # Placed where the formula was (the formatter keeps its comments there).
+    return dataclasses.replace(spec, body=dataclasses.replace(auto, span=spec.body.span))

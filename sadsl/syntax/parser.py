@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import threading
 from collections.abc import Iterator
 from importlib import resources
 from pathlib import Path
@@ -13,10 +14,11 @@ from lark.exceptions import LarkError, UnexpectedInput
 from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
 from ..ir import Spec
 from ..support.perf import paused_gc
+from .layout import Layout, layout_of
 from .messages import syntax_error
 from .transformer import MAX_DEPTH, MAX_NUMBER_CHARS, TransformLimit, tree_to_spec
 
-__all__ = ["GRAMMAR_FILE", "grammar_text", "load", "make_parser", "parse"]
+__all__ = ["GRAMMAR_FILE", "grammar_text", "load", "make_parser", "parse", "parse_with_layout"]
 
 GRAMMAR_FILE = "sadsl.lark"
 _OPEN = {"LPAR", "LSQB"}
@@ -65,6 +67,29 @@ def grammar_text() -> str:
 _POSTLEX = _PostLexer()
 
 
+class _Trivia(threading.local):
+    """The comment and closing-brace tokens of the parse running in this thread."""
+
+    def __init__(self) -> None:
+        self.comments: list[tuple[int, int, str]] = []
+        self.braces: list[tuple[int, int]] = []
+
+    def reset(self) -> None:
+        self.comments = []
+        self.braces = []
+
+    def comment(self, tok: Token) -> Token:
+        self.comments.append((tok.line or 1, tok.column or 1, str(tok)))
+        return tok
+
+    def brace(self, tok: Token) -> Token:
+        self.braces.append((tok.line or 1, tok.column or 1))
+        return tok
+
+
+_TRIVIA = _Trivia()
+
+
 @functools.cache
 def make_parser(strict: bool = False) -> Lark:
     """The LALR parser, built once per process."""
@@ -76,6 +101,7 @@ def make_parser(strict: bool = False) -> Lark:
         propagate_positions=False,
         maybe_placeholders=True,
         strict=strict,
+        lexer_callbacks={"COMMENT": _TRIVIA.comment, "RBRACE": _TRIVIA.brace},
     )
 
 
@@ -85,11 +111,18 @@ def _span_at(source: SourceFile, line: int, column: int, width: int = 1) -> Span
 
 def parse(text: str, filename: str = "<input>") -> Spec:
     """Parse spec text into IR; raises :class:`SpecSyntaxError` on malformed input."""
+    return parse_with_layout(text, filename)[0]
+
+
+def parse_with_layout(text: str, filename: str = "<input>") -> tuple[Spec, Layout]:
+    """Parse spec text into IR, with what the IR leaves out: comments and blank lines."""
     if text.startswith("\ufeff"):
         text = text[1:]
     source = SourceFile(filename, text)
+    _TRIVIA.reset()
     with paused_gc():
-        return _parse(text, source)
+        spec = _parse(text, source)
+    return spec, layout_of(text, _TRIVIA.comments, _TRIVIA.braces)
 
 
 def _parse(text: str, source: SourceFile) -> Spec:

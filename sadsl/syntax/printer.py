@@ -1,4 +1,4 @@
-"""IR -> canonical ``.sa`` text, such that ``parse(format_spec(spec)) == spec``."""
+"""IR expressions, names and numbers -> canonical ``.sa`` text (statements: ``formatter``)."""
 
 from __future__ import annotations
 
@@ -8,24 +8,19 @@ from fractions import Fraction
 from ..ir import (
     Always,
     And,
-    Automaton,
     BoolConst,
     Bounds,
     Compare,
-    Edge,
     Else,
     Eventually,
     Expr,
-    Formula,
     Guard,
     Implies,
     Next,
     Not,
     Or,
     RegionRef,
-    Spec,
     Until,
-    Variable,
 )
 
 __all__ = [
@@ -35,7 +30,6 @@ __all__ = [
     "format_name",
     "format_negation",
     "format_number",
-    "format_spec",
 ]
 
 RESERVED = frozenset(
@@ -175,46 +169,3 @@ def format_negation(expr: Expr) -> str:
 
 def format_guard(guard: Guard) -> str:
     return "else" if isinstance(guard, Else) else format_expr(guard)
-
-
-def _variable(v: Variable) -> str:
-    return f"var {format_name(v.name)} : {v.kind} [{format_number(v.lo)}, {format_number(v.hi)}]"
-
-
-def _names(names: tuple[str, ...]) -> str:
-    return ", ".join(format_name(n) for n in names)
-
-
-def _edge(e: Edge) -> str:
-    return f"  {format_name(e.src)} -> {format_name(e.dst)} on {format_guard(e.guard)}"
-
-
-def _automaton(a: Automaton) -> list[str]:
-    lines = ["automaton {"]
-    if a.initial:
-        lines.append(f"  initial {_names(a.initial)}")
-    if a.accepting:
-        lines.append(f"  accepting {_names(a.accepting)}")
-    if a.locations is not None and a.locations:
-        lines.append(f"  locations {_names(a.locations)}")
-    lines.extend(_edge(e) for e in a.edges)
-    lines.append("}")
-    return lines
-
-
-def format_spec(spec: Spec) -> str:
-    """The canonical text of a spec (comments are not kept)."""
-    blocks: list[list[str]] = []
-    if spec.name is not None:
-        blocks.append([f"spec {format_name(spec.name)}"])
-    if spec.variables:
-        blocks.append([_variable(v) for v in spec.variables])
-    if spec.regions:
-        blocks.append(
-            [f"region {format_name(r.name)} = {format_expr(r.expr)}" for r in spec.regions]
-        )
-    if isinstance(spec.body, Automaton):
-        blocks.append(_automaton(spec.body))
-    elif isinstance(spec.body, Formula):
-        blocks.append([f"formula {format_expr(spec.body.expr)}"])
-    return "\n\n".join("\n".join(b) for b in blocks) + ("\n" if blocks else "")
