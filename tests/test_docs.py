@@ -4,7 +4,10 @@
 * ```sa blocks must pass ``sadsl check`` (``<!-- expect-error -->`` before a block: must fail);
 * ```console blocks: each ``$ command`` line runs from the repository root and must exit 0
   (``<!-- exit N -->`` before the block: must exit N); the lines that follow a command are
-  expected output, each of which must appear in what the command printed;
+  exactly what it prints, but for the marks of varying text described in
+  ``tests/doc_console.py`` (``…`` for a timing or a path).  Each block is one test, named
+  after its file and line; blocks that run an RL command (solve, train, experiment,
+  bench) carry the ``rl`` mark: ``pytest tests/test_docs.py -m rl`` re-checks only them;
 * ```toml blocks must be valid TOML.
 
 Other blocks (```text, ```bash for set-up commands) are illustrations.
@@ -22,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from doc_console import mismatch, normalise
 
 from sadsl.checks import analyse
 from sadsl.errors import SadslError
@@ -128,29 +132,77 @@ def _console(block: Block) -> list[tuple[str, list[str]]]:
     for line in block.text.splitlines():
         if line.startswith("$ "):
             steps.append((line[2:], []))
-        elif steps and line.strip():
-            steps[-1][1].append(line.strip())
+        elif steps:
+            steps[-1][1].append(line)
     return steps
 
 
-@pytest.mark.parametrize("path", DOCS, ids=_ids(DOCS))
-def test_console_blocks(path: Path) -> None:
-    consoles = [b for b in blocks(path) if b.lang == "console"]
-    if not consoles:
-        pytest.skip("no console blocks")
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    for b in consoles:
-        want = int(b.marker.split()[1]) if b.marker and b.marker.startswith("exit") else 0
-        for command, expected in _console(b):
-            argv = shlex.split(command)
-            if argv[0] == "sadsl":
-                argv = [sys.executable, "-m", "sadsl", *argv[1:]]
-            done = subprocess.run(
-                argv, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600
-            )
-            printed = done.stdout + done.stderr
-            assert done.returncode == want, f"{path.name}:{b.line}: {command}\n{printed}"
-            for line in expected:
-                assert line in printed, (
-                    f"{path.name}:{b.line}: {command}: missing {line!r}\n{printed}"
-                )
+RL_COMMANDS = {"solve", "train", "experiment", "bench"}
+
+
+def _console_cases() -> list[object]:
+    cases = []
+    for path in DOCS:
+        for b in blocks(path):
+            if b.lang != "console":
+                continue
+            words = {shlex.split(c)[1] for c, _ in _console(b) if c.startswith("sadsl ")}
+            marks = [pytest.mark.rl] if words & RL_COMMANDS else []
+            cases.append(pytest.param(path, b, id=f"{path.name}:{b.line}", marks=marks))
+    return cases
+
+
+def test_docs_have_console_blocks() -> None:
+    """The checker below must have something to check (it once found nothing)."""
+    ids = {c.id for c in _console_cases()}  # type: ignore[attr-defined]
+    assert any(i.startswith("README.md:") for i in ids)
+    assert any(i.startswith("tutorial.md:") for i in ids)
+
+
+@pytest.mark.parametrize(("path", "block"), _console_cases())
+def test_console_block(path: Path, block: Block, tmp_path: Path) -> None:
+    env = {
+        **os.environ,
+        "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+        "PYTHONUNBUFFERED": "1",  # stdout and stderr interleave as on a terminal
+    }
+    want = int(block.marker.split()[1]) if block.marker and block.marker.startswith("exit") else 0
+    for command, expected in _console(block):
+        argv = [a.replace("/tmp/", f"{tmp_path}/") for a in shlex.split(command)]
+        if argv[0] == "sadsl":
+            argv = [sys.executable, "-m", "sadsl", *argv[1:]]
+        done = subprocess.run(
+            argv,
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            timeout=900,  # a hang guard
+        )
+        printed = done.stdout.replace(str(tmp_path), "/tmp")
+        where = f"{path.name}:{block.line}: $ {command}"
+        assert done.returncode == want, f"{where}: exit {done.returncode}\n{printed}"
+        problem = mismatch(normalise("\n".join(expected)), normalise(printed))
+        assert problem is None, f"{where}: {problem}\n--- printed:\n{printed}"
+
+
+@pytest.mark.parametrize(
+    ("expected", "actual", "ok"),
+    [
+        (["a", "b"], ["a", "b"], True),
+        (["a", "b"], ["a", "b", "c"], False),
+        (["a"], ["a", "b"], False),
+        (["a", "…"], ["a", "b", "c"], True),
+        (["…", "c"], ["a", "b", "c"], True),
+        (["a", "…", "d"], ["a", "d"], True),
+        (["took … s"], ["took 0.31 s"], True),
+        (["took … s"], ["took 0.31 ms"], False),
+        (["p* = 1.000000 (… ms)"], ["p* = 0.999000 (3 ms)"], False),
+        (["x (…)"], ["x (a) b"], False),
+        (["final exact acceptance"], ["final exact acceptance 0.9997"], False),
+    ],
+)
+def test_console_matching(expected: list[str], actual: list[str], ok: bool) -> None:
+    assert (mismatch(expected, actual) is None) == ok
+    assert normalise("a  \n\n  \nb\n") == ["a", "b"]
