@@ -1,7 +1,8 @@
 """Box algebra over bounded int/real domains (SEMANTICS.md D1.3-D1.6, D2.2, D6.5).
 
 A predicate denotes a *region*: a finite union of boxes, each box a product of one
-interval per declared variable, already intersected with the variable's domain.  The
+interval per declared variable, already intersected with the variable's domain (the
+box kernels are in :mod:`sadsl.boxes`).  The
 algebra is exact: int intervals are closed integer ranges; real intervals keep open or
 closed ends.  Numbers are ``int`` or :class:`fractions.Fraction`, never floats.
 
@@ -16,12 +17,25 @@ closed ends.  Numbers are ``int`` or :class:`fractions.Fraction`, never floats.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
 from typing import Literal, TypeAlias
 
+from .boxes import (
+    _SEQUENTIAL_WORK,
+    MAX_BOXES,
+    Box,
+    Interval,
+    Num,
+    RegionTooComplex,
+    _box_meet,
+    _box_minus,
+    _num,
+    _simplify,
+    _subtract_many,
+)
 from .ir import (
     And,
     BoolConst,
@@ -58,76 +72,8 @@ __all__ = [
     "witness",
 ]
 
-Num: TypeAlias = int | Fraction
 Point: TypeAlias = tuple[Num, ...]
 Metric = Literal["l1", "linf"]
-MAX_BOXES = 20_000
-
-
-class RegionTooComplex(ValueError):
-    """A predicate needs more than MAX_BOXES boxes (e.g. a huge checkerboard of ``!=``)."""
-
-
-def _num(value: Num | Fraction) -> Num:
-    if isinstance(value, Fraction) and value.denominator == 1:
-        return int(value.numerator)
-    return value
-
-
-@dataclass(frozen=True, slots=True)
-class Interval:
-    """``lo..hi`` with open or closed ends; int intervals are always closed."""
-
-    lo: Num
-    hi: Num
-    lo_open: bool = False
-    hi_open: bool = False
-
-    @property
-    def empty(self) -> bool:
-        return self.lo > self.hi or (self.lo == self.hi and (self.lo_open or self.hi_open))
-
-    def meet(self, other: Interval) -> Interval:
-        if self.lo > other.lo:
-            lo, lo_open = self.lo, self.lo_open
-        elif other.lo > self.lo:
-            lo, lo_open = other.lo, other.lo_open
-        else:
-            lo, lo_open = self.lo, self.lo_open or other.lo_open
-        if self.hi < other.hi:
-            hi, hi_open = self.hi, self.hi_open
-        elif other.hi < self.hi:
-            hi, hi_open = other.hi, other.hi_open
-        else:
-            hi, hi_open = self.hi, self.hi_open or other.hi_open
-        return Interval(lo, hi, lo_open, hi_open)
-
-    def contains(self, v: Num) -> bool:
-        if v < self.lo or v > self.hi:
-            return False
-        if v == self.lo and self.lo_open:
-            return False
-        return not (v == self.hi and self.hi_open)
-
-    def subset_of(self, other: Interval) -> bool:
-        if self.lo < other.lo or self.hi > other.hi:
-            return self.empty
-        if self.lo == other.lo and other.lo_open and not self.lo_open:
-            return self.empty
-        if self.hi == other.hi and other.hi_open and not self.hi_open:
-            return self.empty
-        return True
-
-    def pick(self) -> Num:
-        """A member of a non-empty interval (the smallest one when it exists)."""
-        if not self.lo_open:
-            return self.lo
-        if not self.hi_open:
-            return self.hi
-        return _num(Fraction(self.lo + self.hi, 2))
-
-
-Box: TypeAlias = tuple[Interval, ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,172 +147,6 @@ class Space:
 
 def _is_integer(v: Num) -> bool:
     return isinstance(v, int) or v.denominator == 1
-
-
-def _box_empty(box: Box) -> bool:
-    return any(i.empty for i in box)
-
-
-def _box_meet(a: Box, b: Box) -> Box | None:
-    out = []
-    for x, y in zip(a, b, strict=True):
-        m = x.meet(y)
-        if m.empty:
-            return None
-        out.append(m)
-    return tuple(out)
-
-
-def _box_subset(a: Box, b: Box) -> bool:
-    # A plain loop: this is the hottest function of the checks, and all() costs 2x here.
-    for x, y in zip(a, b, strict=True):  # noqa: SIM110
-        if not x.subset_of(y):
-            return False
-    return True
-
-
-def _below(i: Interval, cut: Interval, kind: str) -> Interval:
-    """The part of ``i`` strictly below ``cut``."""
-    if kind == "int":
-        return Interval(i.lo, min(i.hi, cut.lo - 1))
-    return i.meet(Interval(i.lo, cut.lo, i.lo_open, not cut.lo_open))
-
-
-def _above(i: Interval, cut: Interval, kind: str) -> Interval:
-    """The part of ``i`` strictly above ``cut``."""
-    if kind == "int":
-        return Interval(max(i.lo, cut.hi + 1), i.hi)
-    return i.meet(Interval(cut.hi, i.hi, not cut.hi_open, i.hi_open))
-
-
-def _box_minus(r: Box, g: Box, kinds: Sequence[str]) -> list[Box]:
-    """``r \\ g`` as at most 2n disjoint boxes (SEMANTICS.md D6.5)."""
-    if _box_meet(r, g) is None:
-        return [r]
-    out: list[Box] = []
-    prefix: list[Interval] = []
-    for i, (ri, gi) in enumerate(zip(r, g, strict=True)):
-        rest = r[i + 1 :]
-        for part in (_below(ri, gi, kinds[i]), _above(ri, gi, kinds[i])):
-            if not part.empty:
-                out.append((*prefix, part, *rest))
-        prefix.append(ri.meet(gi))
-    return out
-
-
-def _simplify(boxes: Iterable[Box], kinds: Sequence[str]) -> tuple[Box, ...]:
-    """Drop empty, duplicate and (for short lists) contained boxes; merge neighbours."""
-    if not isinstance(boxes, list | tuple):
-        boxes = list(boxes)
-    if len(boxes) <= 1:
-        return tuple(b for b in boxes if not _box_empty(b))
-    seen: dict[Box, None] = {}
-    for b in boxes:
-        if not _box_empty(b):
-            seen[b] = None
-    out = list(seen)
-    if len(out) > MAX_BOXES:
-        raise RegionTooComplex(f"region needs more than {MAX_BOXES} boxes")
-    if 1 < len(out) <= 64:
-        # Boxes are deduplicated and non-empty, so mutual containment means equality.
-        keep = []
-        for i, b in enumerate(out):
-            for j, c in enumerate(out):
-                if j != i and _box_subset(b, c):
-                    break
-            else:
-                keep.append(b)
-        out = keep
-        out = _merge_neighbours(out, kinds)
-    return tuple(out)
-
-
-def _adjacent(a: Interval, b: Interval, kind: str) -> Interval | None:
-    """The union of two intervals when it is one interval (touching or overlapping)."""
-    if a.lo > b.lo or (a.lo == b.lo and a.lo_open and not b.lo_open):
-        a, b = b, a
-    if kind == "int":
-        if b.lo > a.hi + 1:
-            return None
-    elif b.lo > a.hi or (b.lo == a.hi and a.hi_open and b.lo_open):
-        return None
-    if b.hi > a.hi or (b.hi == a.hi and a.hi_open and not b.hi_open):
-        return Interval(a.lo, b.hi, a.lo_open, b.hi_open)
-    return a
-
-
-def _merge_neighbours(boxes: list[Box], kinds: Sequence[str]) -> list[Box]:
-    changed = True
-    while changed and len(boxes) > 1:
-        changed = False
-        for i in range(len(boxes)):
-            for j in range(i + 1, len(boxes)):
-                a, b = boxes[i], boxes[j]
-                diff = [k for k in range(len(a)) if a[k] != b[k]]
-                if len(diff) != 1:
-                    continue
-                k = diff[0]
-                joined = _adjacent(a[k], b[k], kinds[k])
-                if joined is None:
-                    continue
-                boxes[i] = (*a[:k], joined, *a[k + 1 :])
-                del boxes[j]
-                changed = True
-                break
-            if changed:
-                break
-    return boxes
-
-
-def _boxes_meet(a: Box, b: Box) -> bool:
-    """Whether two boxes share a point (``_box_meet(a, b) is not None``, without building it)."""
-    for x, y in zip(a, b, strict=True):
-        if x.lo > y.lo:
-            lo, lo_open = x.lo, x.lo_open
-        elif y.lo > x.lo:
-            lo, lo_open = y.lo, y.lo_open
-        else:
-            lo, lo_open = x.lo, x.lo_open or y.lo_open
-        if x.hi < y.hi:
-            hi, hi_open = x.hi, x.hi_open
-        elif y.hi < x.hi:
-            hi, hi_open = y.hi, y.hi_open
-        else:
-            hi, hi_open = x.hi, x.hi_open or y.hi_open
-        if lo > hi or (lo == hi and (lo_open or hi_open)):
-            return False
-    return True
-
-
-# Above this much work, A - B splits each piece of A only by the boxes of B that meet it
-# (below it: the one-box-of-B-at-a-time loop, whose box lists the golden files show).
-_SEQUENTIAL_WORK = 4096
-
-
-def _subtract_many(
-    boxes: Sequence[Box], cut: Sequence[Box], kinds: Sequence[str]
-) -> tuple[Box, ...]:
-    """The union of ``boxes`` minus the union of ``cut``, in near-linear time for sparse cuts.
-
-    Each piece is split by the first cut box that meets it; its parts then only look at
-    the remaining cut boxes that meet *them*, so a box is compared with the cut boxes
-    near it instead of all of them.  Raises RegionTooComplex beyond MAX_BOXES boxes.
-    """
-    out: dict[Box, None] = {}
-    for r in boxes:
-        stack: list[tuple[Box, list[Box]]] = [(r, [g for g in cut if _boxes_meet(r, g)])]
-        while stack:
-            piece, near = stack.pop()
-            if not near:
-                if not _box_empty(piece):
-                    out[piece] = None
-                    if len(out) > MAX_BOXES:
-                        raise RegionTooComplex(f"region needs more than {MAX_BOXES} boxes")
-                continue
-            g, rest = near[0], near[1:]
-            for part in reversed(_box_minus(piece, g, kinds)):
-                stack.append((part, [h for h in rest if _boxes_meet(part, h)]))
-    return _simplify(list(out), kinds)
 
 
 @dataclass(frozen=True, slots=True)

@@ -157,11 +157,11 @@ def _attach(statements: list[_Stmt], comments: tuple[Comment, ...]) -> list[Comm
     for c in comments:
         while i < len(placed) and (placed[i].start or (0, 0)) < (c.line, c.column):
             i += 1
-        host = None
-        for s in reversed(placed[:i]):  # the latest statement that covers the line
-            if s.end_line is not None and s.end_line >= c.line:
-                host = s
-                break
+        # Statements do not share lines (but for 'automaton {' and what follows it on its
+        # line, where the later one wins), so only the latest one can cover the comment.
+        host = placed[i - 1] if i else None
+        if host is not None and (host.end_line or 0) < c.line:
+            host = None
         if host is not None and not (c.own_line and host.end_line == c.line):
             if not c.own_line and host.end_line == c.line and host.trailing is None:
                 host.trailing = c
