@@ -16,7 +16,7 @@ import sys
 import types
 from typing import TYPE_CHECKING, Any
 
-from .api import check, load, parse
+from .api import check, format_spec, load, parse
 from .errors import (
     CompileError,
     Diagnostic,
@@ -28,7 +28,6 @@ from .errors import (
     TaskError,
 )
 from .ir import Spec
-from .syntax import format_spec
 
 if TYPE_CHECKING:
     from .api import load_task, make_task, solve

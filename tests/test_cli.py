@@ -333,4 +333,4 @@ def test_a_closed_pipe_through_the_shell(tmp_path: Path) -> None:
 def test_other_write_errors_are_still_reported(tmp_path: Path) -> None:
     done = run("compile", "specs/sequential.sa", "-o", str(tmp_path))
     assert done.returncode == 2
-    assert "cannot write or read" in done.stderr
+    assert f"cannot write {tmp_path}: it is a directory" in done.stderr

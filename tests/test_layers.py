@@ -189,6 +189,9 @@ def test_import_rules(name: str, path: Path) -> None:
                 "gc",
                 "contextvars",
                 "threading",
+                "stat",
+                "numbers",
+                "sys",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"
