@@ -3,7 +3,7 @@
 The pipeline, one stage per subpackage::
 
     .sa text --syntax--> ir --checks--> compile (eta, Phi_sym, Phi, tables)
-        --> render (Graphviz, heatmaps) / JSON export --> rl (grid worlds, Q-learning)
+        --> render (Graphviz, heatmaps) / JSON and HOA export --> rl (grid worlds, Q-learning)
 
 Heavy stages (numpy, matplotlib, ...) are imported on first use, so ``import sadsl`` and
 ``sadsl check`` stay light.
@@ -33,6 +33,7 @@ if TYPE_CHECKING:
     from .api import load_task, make_task, solve
     from .compile import CompiledSpec, compile_spec
     from .experiments.run import RunRecord, train
+    from .interop import from_hoa, to_hoa
     from .render import plot_potential, render, save_figure, to_dot
     from .rl.envs import FiniteMDP, finite_mdp
     from .rl.methods import method_names
@@ -59,6 +60,7 @@ __all__ = [
     "compile_spec",
     "finite_mdp",
     "format_spec",
+    "from_hoa",
     "load",
     "load_task",
     "make_task",
@@ -69,6 +71,7 @@ __all__ = [
     "save_figure",
     "solve",
     "to_dot",
+    "to_hoa",
     "train",
 ]
 
@@ -91,6 +94,8 @@ _LAZY = {
     "finite_mdp": "sadsl.rl.envs",
     "method_names": "sadsl.rl.methods",
     "TrainConfig": "sadsl.rl.tasks",
+    "to_hoa": "sadsl.interop",
+    "from_hoa": "sadsl.interop",
 }
 
 

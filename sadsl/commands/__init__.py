@@ -8,6 +8,7 @@ COMMANDS = (
     "check",
     "fmt",
     "compile",
+    "export",
     "viz",
     "solve",
     "train",

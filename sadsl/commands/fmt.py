@@ -1,8 +1,10 @@
-"""``sadsl fmt FILE...``: the canonical form (``--expand``: a formula as its automaton)."""
+"""``sadsl fmt FILE...``: the canonical form, comments kept (``--expand``: a formula or an
+imported HOA automaton as its explicit automaton)."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 from .common import (
@@ -37,7 +39,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument(
         "--expand",
         action="store_true",
-        help="replace a formula by its explicit automaton (the spec must pass the checks)",
+        help="replace a formula or 'automaton from FILE.hoa' by its explicit automaton "
+        "(the spec must pass the checks)",
     )
     add_max_locations(p)
     p.set_defaults(func=run)
@@ -72,6 +75,8 @@ def _expanded(source: str, path: str) -> str:
     """The canonical text with a formula replaced by its automaton (comments kept)."""
     from ..checks import analyse
     from ..errors import SpecError
+    from ..interop import expand_import
+    from ..ir import Automaton
     from ..logic import expand_spec
     from ..syntax import format_spec, parse_with_layout
 
@@ -79,4 +84,11 @@ def _expanded(source: str, path: str) -> str:
     errors = analyse(spec).errors
     if errors:
         raise SpecError(errors)
-    return format_spec(expand_spec(spec), layout)
+    expanded = expand_import(expand_spec(spec))
+    body = expanded.body
+    if isinstance(body, Automaton) and body.span is None and spec.body is not None:
+        # Placed where the formula or the import was: its comments stay there.
+        expanded = dataclasses.replace(
+            expanded, body=dataclasses.replace(body, span=spec.body.span)
+        )
+    return format_spec(expanded, layout)

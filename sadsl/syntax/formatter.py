@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import Span
-from ..ir import Automaton, Edge, Formula, Spec, Variable
+from ..ir import Automaton, AutomatonImport, Edge, Formula, Spec, Variable
 from .layout import Comment, Layout
 from .printer import format_expr, format_guard, format_name, format_number
 
@@ -128,6 +128,23 @@ def _automaton(a: Automaton, braces: list[Pos]) -> list[_Stmt]:
     return [header, *inner, close]
 
 
+_LINE = 100  # an import whose bindings do not fit on one line gets one binding per line
+
+
+def _quoted(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _import(a: AutomatonImport) -> str:
+    """``automaton from "FILE.hoa" with AP = PREDICATE, ...`` (one or more lines)."""
+    head = f"automaton from {_quoted(a.path)}"
+    binds = [f"{format_name(b.ap)} = {format_expr(b.expr)}" for b in a.bindings]
+    one = f"{head} with {', '.join(binds)}" if binds else head
+    if len(one) <= _LINE:
+        return one
+    return "\n".join([f"{head} with", *(f"  {b}," for b in binds[:-1]), f"  {binds[-1]}"])
+
+
 def _units(spec: Spec, layout: Layout) -> list[list[_Stmt]]:
     """The top-level units (a unit is one statement, or the automaton's statements)."""
     units: list[list[_Stmt]] = []
@@ -144,6 +161,9 @@ def _units(spec: Spec, layout: Layout) -> list[list[_Stmt]]:
         f = spec.body
         start, end = _extent(f.expr.span or f.span, f.expr.span or f.span)
         units.append([_Stmt(f"formula {format_expr(f.expr)}", "body", start, end)])
+    elif isinstance(spec.body, AutomatonImport):
+        start, end = _extent(spec.body.span, spec.body.span)
+        units.append([_Stmt(_import(spec.body), "body", start, end)])
     if all(u[0].start is not None for u in units):
         units.sort(key=lambda u: u[0].start or (0, 0))
     return units
