@@ -45,6 +45,16 @@ FORBIDDEN: dict[str, set[str]] = {
         "sadsl.render",
         "sadsl.gym",
     },
+    "sadsl.boxes": {
+        "sadsl.ir",
+        "sadsl.regions",
+        "sadsl.syntax",
+        "sadsl.checks",
+        "sadsl.compile",
+        "sadsl.rl",
+        "sadsl.render",
+        "sadsl.gym",
+    },
     "sadsl.syntax": {
         "sadsl.checks",
         "sadsl.compile",
@@ -94,6 +104,7 @@ THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per 
     "sadsl.ir": set(),
     "sadsl.errors": set(),
     "sadsl.regions": set(),
+    "sadsl.boxes": set(),
     "sadsl.checks": set(),
     "sadsl.logic": set(),
     "sadsl.logic.robustness": {"numpy"},  # STL robustness is numpy; sadsl.logic stays light
@@ -187,6 +198,8 @@ def test_import_rules(name: str, path: Path) -> None:
                 "errno",
                 "tempfile",
                 "gc",
+                "contextvars",
+                "threading",
                 "stat",
                 "numbers",
                 "sys",

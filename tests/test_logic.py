@@ -679,3 +679,16 @@ def test_docs_code_blocks_run() -> None:
         with redirect_stdout(out):
             exec(compile(block, "docs/formulas.md", "exec"), {})
         assert out.getvalue().strip() in text
+
+
+def test_location_limit_applies_to_the_checks_and_is_not_cached_across_limits() -> None:
+    from sadsl.logic import location_limit
+
+    spec = parse(DISJOINT + "formula F[0,60] A\n")
+    with location_limit(20):
+        assert [d.code for d in analyse(spec).errors] == ["E404"]
+    assert analyse(spec).errors == ()
+    with location_limit(20):
+        assert [d.code for d in analyse(spec).errors] == ["E404"]
+    with pytest.raises(ValueError, match="at least 1"), location_limit(0):
+        pass

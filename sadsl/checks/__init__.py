@@ -55,13 +55,17 @@ def analyse(
     The IR is immutable, so the analysis of the very same spec object is reused: loading
     a spec and then compiling it checks it once.
     """
-    for seen, how, reader, result in _RECENT:
-        if seen is spec and how is translate and reader is read_hoa:
+    from ..logic.limits import current_max_locations
+
+    # The default translation depends on the size limit in force (location_limit).
+    how = (translate, None if translate is not None else current_max_locations())
+    for seen, done_how, reader, result in _RECENT:
+        if seen is spec and done_how == how and reader is read_hoa:
             return result
     with paused_gc():
         result = _analyse(spec, translate, read_hoa)
     if not isinstance(spec.body, AutomatonImport):  # the imported file may change
-        _RECENT.insert(0, (spec, translate, read_hoa, result))
+        _RECENT.insert(0, (spec, how, read_hoa, result))
         del _RECENT[_KEEP:]
     return result
 

@@ -8,15 +8,26 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_OK, UsageError, err, load_spec
+from .common import EXIT_OK, UsageError, add_max_locations, err, formula_limits, load_spec
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("compile", help="compile a spec to eta, Phi_sym and Phi tables (JSON)")
-    p.add_argument("spec", metavar="SPEC")
-    p.add_argument("-o", "--output", metavar="OUT.json", help="write here (default: stdout)")
+    p = sub.add_parser(
+        "compile",
+        help="compile a spec to eta, Phi_sym and Phi tables (JSON)",
+        description="Compile a spec to the sadsl-compiled/1 JSON format "
+        "(docs/compiled-format.md): eta, Phi_sym and, for finite int domains, the "
+        "transition and potential tables.",
+    )
+    p.add_argument("spec", metavar="SPEC", help="the .sa file to compile")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT.json",
+        help="write the JSON here, atomically (default: stdout; '-' is stdout too)",
+    )
     p.add_argument(
         "--metric",
         choices=["l1", "linf"],
@@ -33,7 +44,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--dense",
         choices=["auto", "yes", "no"],
         default="auto",
-        help="include the next/potential tables (finite int domains)",
+        help="include the next/potential tables: auto (when they fit), yes (or fail), no "
+        "(default: auto)",
     )
     p.add_argument("--compact", action="store_true", help="no indentation in the JSON")
     p.add_argument(
@@ -47,6 +59,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="SIZE",
         help="refuse dense tables needing more memory than this, e.g. 8G (default: 2G)",
     )
+    add_max_locations(p)
     p.set_defaults(func=run)
 
 
@@ -65,15 +78,16 @@ def run(args: argparse.Namespace) -> int:
     to_stdout = args.output in (None, "-")
     if args.tables == "npz" and to_stdout:
         raise UsageError("sadsl compile: --tables npz writes a sidecar file: give -o OUT.json")
-    spec = load_spec(args.spec)
     dense = {"auto": None, "yes": True, "no": False}[args.dense]
-    compiled = compile_spec(
-        spec,
-        metric=args.metric,
-        region_distance=args.region_distance,
-        dense=dense,
-        max_table_bytes=limit,
-    )
+    with formula_limits(args):
+        spec = load_spec(args.spec, check=False)  # compile_spec checks it (once)
+        compiled = compile_spec(
+            spec,
+            metric=args.metric,
+            region_distance=args.region_distance,
+            dense=dense,
+            max_table_bytes=limit,
+        )
     if to_stdout:
         sys.stdout.write(dumps(compiled.to_dict(), args.compact) + "\n")
     else:

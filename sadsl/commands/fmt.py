@@ -1,49 +1,94 @@
-"""``sadsl fmt FILE...``: the canonical form (``--expand``: a formula or an imported HOA
-automaton as its explicit automaton)."""
+"""``sadsl fmt FILE...``: the canonical form, comments kept (``--expand``: a formula or an
+imported HOA automaton as its explicit automaton)."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
-from .common import EXIT_ERRORS, EXIT_OK, err, load_spec, read_spec_text
+from .common import (
+    EXIT_ERRORS,
+    EXIT_OK,
+    add_max_locations,
+    err,
+    formula_limits,
+    read_spec_text,
+)
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("fmt", help="print a spec in canonical form")
-    p.add_argument("files", nargs="+", metavar="FILE")
+    p = sub.add_parser(
+        "fmt",
+        help="print a spec in canonical form",
+        description="Print specs in canonical form (docs/language.md), keeping their "
+        "comments; or rewrite them in place (-w), or only check them (--check).",
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="the .sa files to format")
     mode = p.add_mutually_exclusive_group()
-    mode.add_argument("-w", "--write", action="store_true", help="rewrite the files in place")
-    mode.add_argument("--check", action="store_true", help="fail if a file is not canonical")
+    mode.add_argument(
+        "-w", "--write", action="store_true", help="rewrite the files in place (atomically)"
+    )
+    mode.add_argument(
+        "--check",
+        action="store_true",
+        help="print nothing; exit 1 if a file is not in canonical form",
+    )
     p.add_argument(
         "--expand",
         action="store_true",
-        help="replace a formula or 'automaton from FILE.hoa' by its explicit automaton",
+        help="replace a formula or 'automaton from FILE.hoa' by its explicit automaton "
+        "(the spec must pass the checks)",
     )
+    add_max_locations(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    with formula_limits(args):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from ..support.outputs import atomic_write_text
-    from ..syntax import format_spec
+    from ..syntax import format_source
 
     status = EXIT_OK
     for path in args.files:
-        spec = load_spec(path, check=args.expand)
-        if args.expand:
-            from ..interop import expand_import
-            from ..logic import expand_spec
-
-            spec = expand_import(expand_spec(spec))
-        text = format_spec(spec)
+        source = read_spec_text(path)
+        text = _expanded(source, path) if args.expand else format_source(source, path)
         if args.write:
-            atomic_write_text(path, text)
+            if text != source:
+                atomic_write_text(path, text)
         elif args.check:
-            if read_spec_text(path) != text:
+            if source != text:
                 err(f"{path}: not in canonical form (run 'sadsl fmt -w {path}')")
                 status = EXIT_ERRORS
         else:
             sys.stdout.write(text)
     return status
+
+
+def _expanded(source: str, path: str) -> str:
+    """The canonical text with a formula replaced by its automaton (comments kept)."""
+    from ..checks import analyse
+    from ..errors import SpecError
+    from ..interop import expand_import
+    from ..ir import Automaton
+    from ..logic import expand_spec
+    from ..syntax import format_spec, parse_with_layout
+
+    spec, layout = parse_with_layout(source, path)
+    errors = analyse(spec).errors
+    if errors:
+        raise SpecError(errors)
+    expanded = expand_import(expand_spec(spec))
+    body = expanded.body
+    if isinstance(body, Automaton) and body.span is None and spec.body is not None:
+        # Placed where the formula or the import was: its comments stay there.
+        expanded = dataclasses.replace(
+            expanded, body=dataclasses.replace(body, span=spec.body.span)
+        )
+    return format_spec(expanded, layout)
