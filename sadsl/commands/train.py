@@ -72,6 +72,9 @@ def run(args: argparse.Namespace) -> int:
         f"  {s['steps']} steps in {s['train_seconds']:.2f} s "
         f"({s['steps_per_second']:,.0f} steps/s, {record.engine} engine); "
         f"evaluation {s['eval_seconds']:.2f} s",
+        f"  evaluation split: rollouts {s['sampled_seconds']:.2f} s, "
+        f"exact {s['exact_seconds']:.2f} s "
+        f"({s['exact_reused']} of {s['checkpoints']} exact values reused)",
     ]
     for key, value in record.extra.items():
         lines.append(f"  {key}: {value}")

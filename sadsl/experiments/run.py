@@ -67,10 +67,18 @@ class RunRecord:
     curve: dict[str, list[float]] = field(default_factory=dict)
     q: NDArray[np.float64] | None = field(default=None, repr=False)
     train_seconds: float = 0.0
-    eval_seconds: float = 0.0
+    sampled_seconds: float = 0.0
+    exact_seconds: float = 0.0
+    exact_reused: int = 0
     steps: int = 0
     accepted_training_episodes: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def eval_seconds(self) -> float:
+        """Time spent evaluating: sampled rollouts and exact values (each computes the
+        greedy actions of the rows it visits)."""
+        return self.sampled_seconds + self.exact_seconds
 
     @property
     def steps_per_second(self) -> float:
@@ -97,6 +105,9 @@ class RunRecord:
             "accepted_training_episodes": self.accepted_training_episodes,
             "train_seconds": round(self.train_seconds, 6),
             "eval_seconds": round(self.eval_seconds, 6),
+            "sampled_seconds": round(self.sampled_seconds, 6),
+            "exact_seconds": round(self.exact_seconds, 6),
+            "exact_reused": self.exact_reused,
             "steps_per_second": round(self.steps_per_second, 1),
             "final_exact_acceptance": self.final_exact,
             "checkpoints": len(self.curve.get("episode", [])),
@@ -145,25 +156,30 @@ def train(
     )
     curve: dict[str, list[float]] = {c: [] for c in CURVE_COLUMNS}
     done = steps = accepted = 0
-    t_train = t_eval = 0.0
+    seconds = [0.0, 0.0, 0.0]  # training, sampled (with fixing the policy), exact
+    clock = time.perf_counter
     starts = learner.start_uniforms
     for point in checkpoints(n_episodes, cfg.eval_every):
         while done < point:
             block = min(point - done, _BLOCK)
             rand = train_rng.random((block, learner.episode_steps, 3))
             ustart = train_rng.random(block) if starts else None
-            t0 = time.perf_counter()
+            t0 = clock()
             n_steps, n_acc = learner.train(rand, steps, ustart)
-            t_train += time.perf_counter() - t0
+            seconds[0] += clock() - t0
             steps += n_steps
             accepted += n_acc
             done += block
-        t0 = time.perf_counter()
         pool = eval_rng.random(TIE_POOL)
         u = eval_rng.random((cfg.eval_rollouts, learner.horizon))
         us = eval_rng.random(cfg.eval_rollouts) if starts else None
-        successes, exact = learner.evaluate(pool, u, us)
-        t_eval += time.perf_counter() - t0
+        t0 = clock()
+        learner.checkpoint(pool)
+        successes = learner.sampled(u, us)
+        t1 = clock()
+        exact = learner.exact()
+        seconds[1] += t1 - t0
+        seconds[2] += clock() - t1
         for key, value in zip(
             CURVE_COLUMNS,
             (done, steps, successes, cfg.eval_rollouts, successes / cfg.eval_rollouts, exact),
@@ -174,7 +190,8 @@ def train(
             progress(done, n_episodes, exact)
     record.curve = curve
     record.q = learner.q_table()
-    record.train_seconds, record.eval_seconds = t_train, t_eval
+    record.train_seconds, record.sampled_seconds, record.exact_seconds = seconds
+    record.exact_reused = learner.exact_reused
     record.steps, record.accepted_training_episodes = steps, accepted
     record.extra = learner.extra()
     return record

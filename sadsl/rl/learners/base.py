@@ -25,11 +25,20 @@ class Learner(Protocol):
     def train(self, rand: NDArray[Any], step0: int, ustart: NDArray[Any] | None) -> tuple[int, int]:
         """Train ``len(rand)`` episodes; returns (steps, accepted training episodes)."""
 
-    def evaluate(
-        self, pool: NDArray[Any], u: NDArray[Any], ustart: NDArray[Any] | None
-    ) -> tuple[int, float]:
-        """(accepted rollouts of ``len(u)``, exact acceptance probability) of the greedy
-        policy; ties are broken by ``pool``, ``u[r, t]`` picks the outcome of step t."""
+    @property
+    def exact_reused(self) -> int:
+        """Checkpoints whose exact value was reused because the greedy policy was unchanged."""
+
+    def checkpoint(self, pool: NDArray[Any]) -> None:
+        """Fix the greedy policy of the current Q table; ties are broken by ``pool``."""
+
+    def sampled(self, u: NDArray[Any], ustart: NDArray[Any] | None) -> int:
+        """Accepted rollouts (of ``len(u)``) of the checkpoint's greedy policy; ``u[r, t]``
+        picks the outcome of step t of rollout r, ``ustart[r]`` its start state."""
+
+    def exact(self) -> float:
+        """The exact acceptance probability of the checkpoint's greedy policy (NaN where
+        the model is too large to enumerate)."""
 
     def q_table(self) -> NDArray[Any] | None:
         """A copy of the final Q table (None where there is no dense table)."""

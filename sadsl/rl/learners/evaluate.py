@@ -4,16 +4,19 @@ acceptance probability on the known model; Wilson intervals (SEMANTICS.md 7.3).
 Both kernels are written once over flat tables and run by the two engines like the
 training kernel (:mod:`sadsl.rl.learners.jit`).  Ties between greedy actions are broken
 by a pool of uniforms drawn per checkpoint: row ``i`` reads ``pool[(i * MIX) % 4096]`` and
-takes the ``floor(u * n_ties)``-th maximising action.
+takes the ``floor(u * n_ties)``-th maximising action, where ``i`` is the row's key
+``t * n_states + x`` (``x`` without time).  The kernels write ``(i * MIX) & 4095``: the
+product is never negative, so it is the same residue.
 
-At each checkpoint the greedy policy is computed once for every row from the engines'
-exact row caches (:meth:`Evaluator.checkpoint`); the rollouts and the exact evaluation
-read it.  Exact evaluation propagates probability mass forward from the start
+The kernels compute the greedy action of each row they visit from the engines' exact row
+caches (maximum, number of maximising actions, first maximiser), reading the Q row only
+to find a tied maximiser, so no checkpoint pays for rows its policy never reaches.  Exact
+evaluation propagates probability mass forward from the start
 distribution, only over the states that hold mass, in state order (so the sums are those
 of a dense sweep, to the last bit), drops mass that can no longer be accepted within the
-horizon, and stops once no mass is left.  It records the rows it read; at the next
-checkpoint, if the policy takes the same actions there, the propagation would repeat
-itself exactly, so its value is reused.
+horizon, and stops once no mass is left.  It records the rows it read and the actions
+taken there; at the next checkpoint, if the policy takes the same actions there, the
+propagation would repeat itself exactly, so its value is reused.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .jit import njit, reference
-from .rows import LIST_HELPERS
+from .rows import LIST_HELPERS, MASK_ACTIONS, greedy_rank, nth_bit, tied_action
 from .tables import ProductTables
 
 __all__ = [
@@ -81,17 +84,24 @@ def greedy_policy(q: NDArray[np.float64], pool: NDArray[np.float64]) -> NDArray[
 
 def greedy_caches(
     q: NDArray[np.float64], n_states: int | None = None
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
-    """``(flat Q, M, C, F)`` of a 2-D Q table, as the engines store it: each row's maximum,
-    how many actions attain it and the first that does.  ``q`` is in the published row
-    order (``t * n_states + x`` with time in the state: give ``n_states``); the engines
-    store time-indexed rows state-major (``x * horizon + t``)."""
+) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
+    """``(flat Q, M, C, F, T)`` of a 2-D Q table, as the engines store it: each row's
+    maximum, how many actions attain it, the first that does and the bit mask of those that
+    do (empty for rows of more than :data:`MASK_ACTIONS` actions: the kernels then scan
+    the Q row for a tied maximiser).  ``q`` is in the
+    published row order (``t * n_states + x`` with time in the state: give ``n_states``);
+    the engines store time-indexed rows state-major (``x * horizon + t``)."""
     if n_states is not None and q.shape[0] != n_states:
         q = to_storage(q, n_states)
     best = q.max(axis=1)
     ties = q == best[:, None]
     flat = np.ascontiguousarray(q, dtype=np.float64).reshape(-1)
-    return flat, best, ties.sum(axis=1).astype(np.int64), np.argmax(ties, axis=1).astype(np.int64)
+    n_actions = q.shape[1]
+    masks = np.zeros(0, dtype=np.int64)
+    if n_actions <= MASK_ACTIONS:
+        masks = (ties.astype(np.int64) << np.arange(n_actions, dtype=np.int64)).sum(axis=1)
+    counts = ties.sum(axis=1).astype(np.int64)
+    return flat, best, counts, np.argmax(ties, axis=1).astype(np.int64), masks
 
 
 def to_storage(q: NDArray[Any], n_states: int) -> NDArray[Any]:
@@ -120,44 +130,6 @@ def policy_q(policy: NDArray[np.int64], n_actions: int) -> NDArray[np.float64]:
 # -- the kernels (one source each, two engines) -------------------------------------------
 
 
-def policy_kernel(
-    Q: Any,
-    M: Any,
-    C: Any,
-    F: Any,
-    pool: Any,
-    n_states: int,
-    n_times: int,
-    n_actions: int,
-    out: Any,
-) -> None:
-    """``out[r]``: the greedy action of row r, from the engines' exact row caches (the
-    maximum ``M``, how many actions attain it ``C``, the first that does ``F``); ties are
-    broken by ``pool[(key * MIX) % 4096]`` for the row's key ``t * n_states + x`` (rows are
-    stored state-major, ``r = x * n_times + t``; ``n_times`` is 1 without time)."""
-    for qi in range(n_states * n_times):
-        c = C[qi]
-        if c == 1:
-            out[qi] = F[qi]
-            continue
-        x, t = divmod(qi, n_times)
-        key = t * n_states + x
-        j = int(pool[(key * 2654435761) & 4095] * c)  # key * MIX >= 0: the same as % 4096
-        if j >= c:
-            j = c - 1
-        if c == n_actions:
-            out[qi] = j
-            continue
-        lo = qi * n_actions
-        m = M[qi]
-        b = lo + F[qi]
-        while j:
-            b += 1
-            if Q[b] == m:
-                j -= 1
-        out[qi] = b - lo
-
-
 def rollouts_kernel(
     NS: Any,
     CUM: Any,
@@ -165,7 +137,12 @@ def rollouts_kernel(
     STOP: Any,
     STARTS: Any,
     START_CUM: Any,
-    POLICY: Any,
+    Q: Any,
+    M: Any,
+    C: Any,
+    F: Any,
+    T: Any,
+    pool: Any,
     tis: bool,
     n_states: int,
     horizon: int,
@@ -175,8 +152,9 @@ def rollouts_kernel(
     ustart: Any,
     n_rollouts: int,
 ) -> int:
-    """Accepted rollouts of ``POLICY``; ``u[r * horizon + t]`` picks the outcome of step t
-    of rollout r and ``ustart[r]`` its start (several start states only)."""
+    """Accepted rollouts of the greedy policy; ``u[r * horizon + t]`` picks the outcome of
+    step t of rollout r and ``ustart[r]`` its start (several start states only)."""
+    masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
     accepted = 0
     single_start = len(STARTS) == 1
     for r in range(n_rollouts):
@@ -189,7 +167,15 @@ def rollouts_kernel(
             s = STARTS[j]
         ur = r * horizon
         for t in range(horizon):
-            k = (s * n_actions + POLICY[s * horizon + t if tis else s]) * n_outcomes
+            qi = s * horizon + t if tis else s
+            key = t * n_states + s if tis else s
+            a = greedy_rank(C[qi], F[qi], pool[(key * 2654435761) & 4095], n_actions)
+            if a < 0:  # a partial tie: the (-1 - a)-th maximiser
+                if masks:
+                    a = nth_bit(T[qi], F[qi], -1 - a)
+                else:
+                    a = tied_action(Q, M[qi], F[qi], qi * n_actions, -1 - a, n_actions)
+            k = (s * n_actions + a) * n_outcomes
             v = u[ur + t]
             while v >= CUM[k]:
                 k += 1
@@ -205,11 +191,15 @@ def rollouts_kernel(
 def exact_kernel(
     NS: Any,
     P: Any,
-    END: Any,
-    STEPS: Any,
+    NEED: Any,
     STARTS: Any,
     PROBS0: Any,
-    POLICY: Any,
+    Q: Any,
+    M: Any,
+    C: Any,
+    F: Any,
+    T: Any,
+    pool: Any,
     tis: bool,
     n_states: int,
     horizon: int,
@@ -218,17 +208,23 @@ def exact_kernel(
     cur: Any,
     nxt: Any,
     rows: Any,
-) -> tuple[float, int]:
-    """The probability that ``POLICY``'s run is accepted within the horizon, and how many
-    rows it read, recorded in ``rows`` (-1: more than ``rows`` holds).
+    acts: Any,
+) -> tuple[float, int, int]:
+    """The probability that the greedy policy's run is accepted within the horizon, and
+    how many rows it read where actions tied and where they did not.  Those rows and the
+    actions taken are recorded in ``rows`` and ``acts``: tied rows from the front, the
+    others from the back (the tied ones are the likely to change); -1 rows when the
+    arrays are too short.
 
     A sweep over the states that hold mass, in state order, step after step (the sums are
-    those of a dense sweep, to the last bit).  ``END[x]`` is 1 where entering ``x`` accepts
-    and 2 where the run stops; mass is never sent to a state ``x`` from which acceptance
-    needs more steps (``STEPS[x]``, under any policy) than remain: it could never be
-    accepted, and neither could anything it flows into, so no sum changes.  ``cur`` and
+    those of a dense sweep, to the last bit).  ``NEED[x]`` is -1 where entering ``x``
+    accepts, else the fewest steps from ``x`` to acceptance under any policy (more than
+    the horizon where the run stops there); mass is never sent to a state from which
+    acceptance needs more steps than remain: it could never be accepted, and neither
+    could anything it flows into, so no sum changes.  ``cur`` and
     ``nxt`` hold zeros on entry and are left so.
     """
+    masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
     lo = n_states
     hi = -1
     for j in range(len(STARTS)):
@@ -239,8 +235,8 @@ def exact_kernel(
         if s > hi:
             hi = s
     accepted = 0.0
-    n = 0
-    capacity = len(rows)
+    n_tied = n_other = 0
+    back = len(rows) - 1
     for t in range(horizon):
         if hi < lo:
             break
@@ -253,21 +249,34 @@ def exact_kernel(
                 continue
             cur[s] = 0.0
             qi = s * horizon + t if tis else s
-            if 0 <= n < capacity:
-                rows[n] = qi
-                n += 1
+            key = t * n_states + s if tis else s
+            c = C[qi]
+            a = greedy_rank(c, F[qi], pool[(key * 2654435761) & 4095], n_actions)
+            if a < 0:  # a partial tie: the (-1 - a)-th maximiser
+                if masks:
+                    a = nth_bit(T[qi], F[qi], -1 - a)
+                else:
+                    a = tied_action(Q, M[qi], F[qi], qi * n_actions, -1 - a, n_actions)
+            if n_tied < 0 or n_tied + n_other > back:
+                n_tied = -1
+            elif c > 1:
+                rows[n_tied] = qi
+                acts[n_tied] = a
+                n_tied += 1
             else:
-                n = -1
-            base = (s * n_actions + POLICY[qi]) * n_outcomes
+                rows[back - n_other] = qi
+                acts[back - n_other] = a
+                n_other += 1
+            base = (s * n_actions + a) * n_outcomes
             for k in range(base, base + n_outcomes):
                 p = P[k]
                 if p == 0.0:
                     continue
                 s2 = NS[k]
-                end = END[s2]
-                if end == 1:
+                need = NEED[s2]
+                if need < 0:
                     accepted += m * p
-                elif end == 0 and STEPS[s2] <= left:
+                elif need <= left:
                     nxt[s2] += m * p
                     if s2 < lo2:
                         lo2 = s2
@@ -277,19 +286,46 @@ def exact_kernel(
         lo, hi = lo2, hi2
     for s in range(lo, hi + 1):  # mass left at the horizon
         cur[s] = 0.0
-    return accepted, n
+    return accepted, n_tied, n_other
 
 
-def same_actions_kernel(POLICY: Any, OLD: Any, rows: Any, n: int) -> bool:
-    """Whether ``POLICY`` takes the action ``OLD`` took in every row of ``rows[:n]``."""
-    for i in range(n):
-        qi = rows[i]
-        if POLICY[qi] != OLD[qi]:
+def same_actions_kernel(
+    Q: Any,
+    M: Any,
+    C: Any,
+    F: Any,
+    T: Any,
+    pool: Any,
+    tis: bool,
+    n_states: int,
+    horizon: int,
+    n_actions: int,
+    rows: Any,
+    acts: Any,
+    n_tied: int,
+    n_other: int,
+) -> bool:
+    """Whether the greedy policy takes action ``acts[i]`` in row ``rows[i]`` for the
+    ``n_tied`` first and the ``n_other`` last entries (those :func:`exact_kernel` wrote):
+    the tied rows first, as they are the likely to change."""
+    masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
+    last = len(rows) - 1
+    for i in range(n_tied + n_other):
+        j = i if i < n_tied else last - (i - n_tied)
+        qi = rows[j]
+        key = (qi % horizon) * n_states + qi // horizon if tis else qi
+        a = greedy_rank(C[qi], F[qi], pool[(key * 2654435761) & 4095], n_actions)
+        if a < 0:
+            if masks:
+                a = nth_bit(T[qi], F[qi], -1 - a)
+            else:
+                a = tied_action(Q, M[qi], F[qi], qi * n_actions, -1 - a, n_actions)
+        if a != acts[j]:
             return False
     return True
 
 
-_KERNELS = (policy_kernel, rollouts_kernel, exact_kernel, same_actions_kernel)
+_KERNELS = (rollouts_kernel, exact_kernel, same_actions_kernel)
 _COMPILED: dict[str, Callable[..., Any]] = {k.__name__: njit(k) for k in _KERNELS}
 _REFERENCE: dict[str, Callable[..., Any]] = {
     k.__name__: reference(k, **LIST_HELPERS) for k in _KERNELS
@@ -300,10 +336,11 @@ class Evaluator:
     """Exact and sampled evaluation of one run's greedy policies, checkpoint after checkpoint.
 
     ``engine`` is ``"numba"`` (arrays: the numba engine's Q, M, C, F) or ``"python"``
-    (lists: the reference engine's).  :meth:`checkpoint` computes a checkpoint's greedy
-    policy; :meth:`exact` reuses the previous exact value when the policy takes the same
-    actions in every row the previous propagation read (``reused`` counts those
-    checkpoints, ``full`` the others).
+    (lists: the reference engine's).  :meth:`checkpoint` fixes a checkpoint's tables and
+    tie-breaking pool; the kernels compute the greedy action of each row they visit.
+    :meth:`exact` reuses the previous exact value when the policy takes the same actions
+    in every row the previous propagation read (``reused`` counts those checkpoints,
+    ``full`` the others).
     """
 
     def __init__(self, tables: ProductTables, time_in_state: bool, engine: str = "numba") -> None:
@@ -313,53 +350,51 @@ class Evaluator:
         self.kernels = _REFERENCE if self.lists else _COMPILED
         t = tables
         arrays: tuple[NDArray[Any], ...] = (
-            t.next_state, t.probs, t.cum, t.accept, t.stop, t.outcome, t.steps_to_accept,
+            t.next_state, t.probs, t.cum, t.accept, t.stop, t.entry_steps,
             t.starts, t.start_probs, t.start_cum,
         )  # fmt: skip
         self._tables: tuple[Any, ...] = tuple(a.tolist() for a in arrays) if self.lists else arrays
         n = t.n_states
-        self.n_rows = n * (t.horizon if self.tis else 1)
         capacity = min(n * t.horizon, TRACE_LIMIT)
         small = np.int8 if t.n_actions < 2**7 else (np.int16 if t.n_actions < 2**15 else np.int32)
         if self.lists:
             self._scratch: tuple[Any, ...] = ([0.0] * n, [0.0] * n)
-            self._rows: Any = [0] * capacity
-            self._policies: list[Any] = [[0] * self.n_rows, [0] * self.n_rows]
+            self._trace: tuple[Any, Any] = ([0] * capacity, [0] * capacity)
         else:
             self._scratch = (np.zeros(n), np.zeros(n))
-            self._rows = np.zeros(capacity, dtype=np.int64)
-            self._policies = [np.zeros(self.n_rows, dtype=small) for _ in range(2)]
-        self._n_rows_read = -1  # rows the last full propagation read (-1: not recorded)
+            self._trace = (np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=small))
+        self._greedy: tuple[Any, ...] = ()
+        self._read = (-1, 0)  # tied and other rows the last propagation read (-1: unknown)
         self._value = math.nan
         self.full = self.reused = 0
 
-    @property
-    def policy(self) -> Any:
-        """The greedy policy of the current checkpoint, one action per row."""
-        return self._policies[0]
+    def checkpoint(self, Q: Any, M: Any, C: Any, F: Any, T: Any, pool: Any) -> None:
+        """Evaluate the greedy policy of the engine's current tables (``Q`` and its row
+        caches), ties broken by this checkpoint's ``pool``, until the next checkpoint."""
+        self._greedy = (Q, M, C, F, T, pool)
 
-    def checkpoint(self, Q: Any, M: Any, C: Any, F: Any, pool: Any) -> None:
-        """Compute the greedy policy of the engine's current tables (``Q`` and its row
-        caches), ties broken by this checkpoint's ``pool``."""
-        self._policies.reverse()  # keep the previous checkpoint's for the comparison
+    def _sizes(self) -> tuple[bool, int, int, int]:
         t = self.tables
-        times = t.horizon if self.tis else 1
-        self.kernels["policy_kernel"](Q, M, C, F, pool, t.n_states, times, t.n_actions, self.policy)
+        return self.tis, t.n_states, t.horizon, t.n_actions
 
     def exact(self) -> float:
         """The exact acceptance probability of the current greedy policy."""
-        t, k = self.tables, self.kernels
-        new, old = self._policies
-        n_read = self._n_rows_read
-        if n_read >= 0 and k["same_actions_kernel"](new, old, self._rows, n_read):
+        k, greedy = self.kernels, self._greedy
+        rows, acts = self._trace
+        n_tied, n_other = self._read
+        if n_tied >= 0 and k["same_actions_kernel"](
+            *greedy, *self._sizes(), rows, acts, *self._read
+        ):
             self.reused += 1
             return self._value
-        ns, probs, _cum, _acc, _stop, end, steps, starts, probs0, _scum = self._tables
-        sizes = (t.n_states, t.horizon, t.n_actions, t.n_outcomes)
-        flags = (ns, probs, end, steps, starts, probs0)
-        value, n_read = k["exact_kernel"](*flags, new, self.tis, *sizes, *self._scratch, self._rows)
+        ns, probs, _cum, _acc, _stop, need, starts, probs0, _scum = self._tables
+        flags = (ns, probs, need, starts, probs0)
+        sizes = (*self._sizes(), self.tables.n_outcomes)
+        value, n_tied, n_other = k["exact_kernel"](
+            *flags, *greedy, *sizes, *self._scratch, rows, acts
+        )
         self.full += 1
-        self._value, self._n_rows_read = float(value), int(n_read)
+        self._value, self._read = float(value), (int(n_tied), int(n_other))
         return self._value
 
     def sampled(self, u: NDArray[np.float64], ustart: Any) -> int:
@@ -367,7 +402,7 @@ class Evaluator:
         ``u[r, t]`` picks the outcome of step t of rollout r, ``ustart[r]`` its start
         (several start states only)."""
         t = self.tables
-        ns, _probs, cum, acc, stop, _end, _steps, starts, _probs0, scum = self._tables
+        ns, _probs, cum, acc, stop, _need, starts, _probs0, scum = self._tables
         flat_u = u.reshape(-1).tolist() if self.lists else np.ascontiguousarray(u).reshape(-1)
         if ustart is None:
             if len(t.starts) > 1:
@@ -375,10 +410,10 @@ class Evaluator:
             ustart = [] if self.lists else np.zeros(0)
         elif self.lists:
             ustart = list(ustart)
-        sizes = (t.n_states, t.horizon, t.n_actions, t.n_outcomes)
+        sizes = (*self._sizes(), t.n_outcomes)
         rollouts = self.kernels["rollouts_kernel"]
         tables = (ns, cum, acc, stop, starts, scum)
-        return int(rollouts(*tables, self.policy, self.tis, *sizes, flat_u, ustart, len(u)))
+        return int(rollouts(*tables, *self._greedy, *sizes, flat_u, ustart, len(u)))
 
 
 def exact_acceptance(

@@ -27,10 +27,17 @@ def numba_available() -> bool:
     return _AVAILABLE
 
 
-def njit(fn: Any) -> Any:
-    """``numba.njit(cache=True, nogil=True)`` when numba is available, else ``fn`` itself."""
+def njit(fn: Any = None, *, inline: bool = False) -> Any:
+    """``numba.njit(cache=True, nogil=True)`` when numba is available, else ``fn`` itself.
+
+    ``inline=True`` makes numba inline the function into its callers (numba's
+    ``inline="always"``): a call between compiled functions that pass arrays costs tens
+    of nanoseconds, too much for a helper called once per visited state.
+    """
+    if fn is None:
+        return lambda f: njit(f, inline=inline)
     if _AVAILABLE:
-        return _njit(cache=True, nogil=True)(fn)
+        return _njit(cache=True, nogil=True, inline="always" if inline else "never")(fn)
     return fn
 
 

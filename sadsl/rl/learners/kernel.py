@@ -13,7 +13,8 @@ Per step the learner reads three uniforms (precomputed in blocks from a seeded
 ``numpy.random.Generator``):
 
 * ``u0 < epsilon_t``: explore, action ``floor(u1 * A)``; otherwise act greedily, ties
-  broken uniformly: the ``floor(u1 * n_ties)``-th maximising action;
+  broken uniformly: the ``floor(u1 * n_ties)``-th maximising action (both at most A - 1
+  and n_ties - 1: ``u1 * A`` rounds up to A for the largest uniform below 1);
 * ``u2`` picks the outcome against the cumulative outcome probabilities.
 
 With several start states one more uniform per episode picks the start.  The update does
@@ -22,9 +23,13 @@ not bootstrap from terminal or time-out transitions (SEMANTICS.md 5.3)::
     Q[x,a] += alpha_t * (r + gamma * max Q[x'] * [not ended] - Q[x,a])
 
 with the shaped reward of :mod:`sadsl.rl.methods.base` inlined.  ``M[x]``, ``C[x]`` and
-``F[x]`` cache ``max(Q[x])``, how many actions attain it and the first one that does; they
-are kept exact with every write, so neither the target nor the greedy choice scans a row
-unless the maximum drops.
+``F[x]`` cache ``max(Q[x])``, how many actions attain it and the first one that does, and
+``T[x]`` (when ``T`` is as long as ``C``) the set of those actions as a bit mask; they are
+kept exact with every write, so neither the target nor the greedy choice (nor the
+evaluation's) reads a Q row unless the maximum drops.  The numba engine keeps the masks
+(for at most :data:`~sadsl.rl.learners.rows.MASK_ACTIONS` actions): its Q rows are far
+apart in memory.  The reference engine does not: for lists, keeping them costs more than
+``list.index`` saves.
 """
 
 from __future__ import annotations
@@ -33,7 +38,15 @@ from collections.abc import Callable
 from typing import Any
 
 from .jit import njit, reference
-from .rows import LIST_HELPERS, row_count, row_index, row_max
+from .rows import (
+    LIST_HELPERS,
+    nth_bit,
+    row_count,
+    row_index,
+    row_max,
+    tie_mask,
+    tied_action,
+)
 
 __all__ = ["compiled_kernel", "reference_kernel", "train_kernel"]
 
@@ -43,6 +56,7 @@ def train_kernel(
     M: Any,
     C: Any,
     F: Any,
+    T: Any,
     NS: Any,
     CUM: Any,
     END: Any,
@@ -79,9 +93,10 @@ def train_kernel(
     ``NS`` and ``CUM`` are indexed ``(x * A + a) * K + k``; the last cumulative entry of a
     row is 1.0, and so is the last of ``START_CUM``.  ``END[x']`` is 1 when entering
     ``x'`` accepts, 2 when it ends the episode otherwise (the environment's termination,
-    or rejection when it terminates), else 0.  ``M``, ``C``, ``F`` cache each row's
-    maximum, how many actions attain it and the first that does.
+    or rejection when it terminates), else 0.  ``M``, ``C``, ``F``, ``T`` cache each row's
+    maximum, how many actions attain it, the first that does and the mask of them all.
     """
+    masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
     last_t = -1 if boot else horizon - 1  # a bootstrapped time-out: no step ends by time
     eps_slope = eps_end - eps_start
     single_start = len(STARTS) == 1
@@ -104,21 +119,21 @@ def train_kernel(
                 eps = eps_end
             else:
                 eps = eps_start + eps_slope * step / eps_steps
-            c = C[qi]
+            c = C[qi]  # (greedy_rank, written out: a call per step slows the reference)
             if rand[ub] < eps or c == n_actions:
                 a = int(rand[ub + 1] * n_actions)
+                if a == n_actions:
+                    a -= 1
             else:
                 a = F[qi]
-                if c > 1:
-                    lo = qi * n_actions
-                    hi = lo + n_actions
-                    m = M[qi]
-                    b = lo + a
+                if c > 1:  # a partial tie: the j-th maximiser
                     j = int(rand[ub + 1] * c)
-                    while j:
-                        b = row_index(Q, m, b + 1, hi)
+                    if j == c:
                         j -= 1
-                    a = b - lo
+                    if masks:
+                        a = nth_bit(T[qi], a, j)
+                    else:
+                        a = tied_action(Q, M[qi], a, qi * n_actions, j, n_actions)
             u2 = rand[ub + 2]
             ub += 3
             k = (s * n_actions + a) * n_outcomes
@@ -154,11 +169,18 @@ def train_kernel(
                 M[qi] = new
                 C[qi] = 1
                 F[qi] = a
+                if masks:
+                    T[qi] = 1 << a
             elif old == m:
                 if new < m:
                     if c > 1:
                         C[qi] = c - 1
-                        if F[qi] == a:
+                        if masks:
+                            bits = T[qi] ^ (1 << a)
+                            T[qi] = bits
+                            if F[qi] == a:
+                                F[qi] = nth_bit(bits, 0, 0)
+                        elif F[qi] == a:
                             lo = qi * n_actions
                             F[qi] = row_index(Q, m, at + 1, lo + n_actions) - lo
                     else:
@@ -168,10 +190,14 @@ def train_kernel(
                         M[qi] = m
                         C[qi] = row_count(row, m)
                         F[qi] = row_index(row, m, 0, n_actions)
+                        if masks:
+                            T[qi] = tie_mask(Q, m, lo, n_actions)
             elif new == m:
                 C[qi] = c + 1
                 if a < F[qi]:
                     F[qi] = a
+                if masks:
+                    T[qi] |= 1 << a
             step += 1
             if end:
                 break

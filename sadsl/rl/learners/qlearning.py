@@ -21,6 +21,7 @@ from ..tasks import TrainConfig
 from .evaluate import Evaluator, to_published
 from .jit import numba_available
 from .kernel import compiled_kernel, reference_kernel
+from .rows import MASK_ACTIONS
 from .tables import ProductTables, product_tables
 
 __all__ = ["ENGINES", "Engine", "KernelInputs", "QLearner", "kernel_inputs", "make_engine"]
@@ -145,8 +146,8 @@ class Engine:
         """The Q table for reading between blocks, in the engine's storage order."""
         raise NotImplementedError
 
-    def caches(self) -> tuple[Any, Any, Any, Any]:
-        """The flat Q table and its exact row caches (M, C, F), as the kernels read them."""
+    def caches(self) -> tuple[Any, Any, Any, Any, Any]:
+        """The flat Q table and its exact row caches (M, C, F, T), as the kernels read them."""
         raise NotImplementedError
 
 
@@ -162,14 +163,15 @@ class PythonEngine(Engine):
         self.M = [self.q_init] * n
         self.C = [a] * n
         self.F = [0] * n
+        self.T: list[int] = []  # no tie masks (see the kernel's docstring)
         self._tables = tuple(arr.tolist() for arr in inputs.arrays())
 
     def q_table(self) -> NDArray[np.float64]:
         q = np.array(self.Q, dtype=np.float64).reshape(-1, self.inputs.n_actions)
         return to_published(q, self.inputs.tables.n_states)
 
-    def caches(self) -> tuple[Any, Any, Any, Any]:
-        return self.Q, self.M, self.C, self.F
+    def caches(self) -> tuple[Any, Any, Any, Any, Any]:
+        return self.Q, self.M, self.C, self.F, self.T
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
@@ -181,6 +183,7 @@ class PythonEngine(Engine):
             self.M,
             self.C,
             self.F,
+            self.T,
             *self._tables,
             steps,
             starts,
@@ -204,6 +207,9 @@ class NumbaEngine(Engine):
         small = np.int8 if a < 2**7 else (np.int16 if a < 2**15 else np.int32)
         self.C = np.full(n, a, dtype=small)
         self.F = np.zeros(n, dtype=small)
+        wide = a > MASK_ACTIONS  # rows too wide for a bit mask: the kernels scan Q
+        bits = np.int16 if a < 16 else (np.int32 if a < 32 else np.int64)
+        self.T = np.full(0 if wide else n, (1 << min(a, MASK_ACTIONS)) - 1, dtype=bits)
 
     def q_table(self) -> NDArray[np.float64]:
         return to_published(self.q_view(), self.inputs.tables.n_states)
@@ -212,8 +218,8 @@ class NumbaEngine(Engine):
         """The Q table in storage order (state-major with time in the state)."""
         return self.Q.reshape(-1, self.inputs.n_actions)
 
-    def caches(self) -> tuple[Any, Any, Any, Any]:
-        return self.Q, self.M, self.C, self.F
+    def caches(self) -> tuple[Any, Any, Any, Any, Any]:
+        return self.Q, self.M, self.C, self.F, self.T
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
@@ -224,6 +230,7 @@ class NumbaEngine(Engine):
             self.M,
             self.C,
             self.F,
+            self.T,
             *k.arrays(),
             np.ascontiguousarray(rand).reshape(-1),
             np.ascontiguousarray(ustart if ustart is not None else np.zeros(0)),
@@ -274,19 +281,22 @@ class QLearner:
     ) -> tuple[int, int]:
         return self.learner.train(rand, step0, ustart)
 
-    def evaluate(
-        self,
-        pool: NDArray[np.float64],
-        u: NDArray[np.float64],
-        ustart: NDArray[np.float64] | None,
-    ) -> tuple[int, float]:
+    @property
+    def exact_reused(self) -> int:
+        return self.evaluator.reused
+
+    def checkpoint(self, pool: NDArray[np.float64]) -> None:
         ev = self.evaluator
         ev.checkpoint(*self.learner.caches(), pool.tolist() if ev.lists else pool)
-        return ev.sampled(u, ustart), ev.exact()
+
+    def sampled(self, u: NDArray[np.float64], ustart: NDArray[np.float64] | None) -> int:
+        return self.evaluator.sampled(u, ustart)
+
+    def exact(self) -> float:
+        return self.evaluator.exact()
 
     def q_table(self) -> NDArray[np.float64]:
         return self.learner.q_table()
 
     def extra(self) -> dict[str, Any]:
-        e = self.evaluator
-        return {"exact_evaluations": e.full, "exact_reused": e.reused}
+        return {}

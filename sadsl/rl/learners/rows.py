@@ -9,9 +9,23 @@ from __future__ import annotations
 
 from typing import Any
 
-from .jit import njit
+from .jit import njit, reference
 
-__all__ = ["LIST_HELPERS", "row_count", "row_index", "row_max"]
+__all__ = [
+    "LIST_HELPERS",
+    "MASK_ACTIONS",
+    "greedy_rank",
+    "nth_bit",
+    "row_count",
+    "row_index",
+    "row_max",
+    "tie_mask",
+    "tied_action",
+]
+
+#: Rows of at most this many actions keep the set of their maximising actions as the bits
+#: of one signed 64-bit integer (numba mixes unsigned and signed integers into floats).
+MASK_ACTIONS = 63
 
 
 @njit
@@ -43,5 +57,70 @@ def row_max(row: Any) -> float:
     return m  # type: ignore[no-any-return]
 
 
+@njit
+def greedy_rank(c: int, first: int, u: float, n_actions: int) -> int:
+    """The greedy action of a row whose maximum ``c`` actions attain, ``first`` the first
+    of them, with the tie broken by the uniform ``u`` (the ``floor(u * c)``-th maximiser);
+    ``-1 - j`` when that is the j-th maximiser of a partial tie (find it with
+    :func:`tied_action`).  ``u * c`` rounds up to ``c`` for u = 1 - 2**-53: it is capped."""
+    if c == 1:
+        return first
+    j = int(u * c)
+    if j >= c:
+        j = c - 1
+    if c == n_actions:
+        return j
+    return -1 - j
+
+
+@njit
+def nth_bit(bits: int, first: int, j: int) -> int:
+    """The position of the ``j``-th (from 0) set bit of ``bits``, searching from bit
+    ``first`` (the lowest set bit, or 0)."""
+    a = first
+    bits >>= first
+    while True:
+        if bits & 1:
+            if j == 0:
+                return a
+            j -= 1
+        bits >>= 1
+        a += 1
+
+
+def _tie_mask(Q: Any, m: float, lo: int, n_actions: int) -> int:
+    """The bit mask of the actions whose value in the row at ``Q[lo : lo + n_actions]`` is
+    its maximum ``m``."""
+    bits = 0
+    for a in range(n_actions):
+        if Q[lo + a] == m:
+            bits |= 1 << a
+    return bits
+
+
+tie_mask = njit(_tie_mask)
+
+
+def _tied_action(Q: Any, m: float, first: int, lo: int, j: int, n_actions: int) -> int:
+    """The ``j``-th (from 0) action of the row at ``Q[lo : lo + n_actions]`` whose value is
+    the row's maximum ``m``; ``first`` is the first such action."""
+    b = lo + first
+    hi = lo + n_actions
+    while j:
+        b = row_index(Q, m, b + 1, hi)
+        j -= 1
+    return b - lo
+
+
+tied_action = njit(_tied_action)
+
+_LISTS: dict[str, Any] = {"row_count": list.count, "row_index": list.index, "row_max": max}
+
 #: The helpers' list twins, for :func:`sadsl.rl.learners.jit.reference`.
-LIST_HELPERS: dict[str, Any] = {"row_count": list.count, "row_index": list.index, "row_max": max}
+LIST_HELPERS: dict[str, Any] = {
+    **_LISTS,
+    "greedy_rank": getattr(greedy_rank, "py_func", greedy_rank),
+    "nth_bit": getattr(nth_bit, "py_func", nth_bit),
+    "tie_mask": _tie_mask,
+    "tied_action": reference(_tied_action, **_LISTS),
+}

@@ -52,15 +52,18 @@ class ProductTables:
         return self.fail | self.reject
 
     @cached_property
-    def outcome(self) -> NDArray[np.int8]:
-        """Per state, for evaluation: 1 entering it accepts, 2 the run stops there, else 0."""
-        out: NDArray[np.int8] = np.where(self.accept, 1, np.where(self.stop, 2, 0)).astype(np.int8)
+    def entry_steps(self) -> NDArray[np.int32]:
+        """Per state, for exact evaluation: -1 where entering it accepts, else
+        :attr:`steps_to_accept` (``horizon + 1`` where the run stops or can never be
+        accepted)."""
+        out: NDArray[np.int32] = np.where(self.accept, -1, self.steps_to_accept).astype(np.int32)
         return out
 
     @cached_property
     def steps_to_accept(self) -> NDArray[np.int32]:
-        """The fewest steps from each state to acceptance under any policy (``horizon + 1``
-        where none reaches it within the horizon), by breadth-first search backwards."""
+        """The fewest steps from each state to acceptance under any policy: 0 at accepting
+        states, ``horizon + 1`` where no run from it (nor from a state where runs stop)
+        is accepted within the horizon; by breadth-first search backwards."""
         n, a, k = self.n_states, self.n_actions, self.n_outcomes
         never = self.horizon + 1
         steps = np.full(n, never, dtype=np.int32)

@@ -139,19 +139,26 @@ class TauLearner:
         self.horizon = self.mdp.horizon
         self.start_uniforms = len(product.starts) > 1
         self.time_in_state = train.time_in_state
+        self._pool: NDArray[np.float64] = np.zeros(0)
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None
     ) -> tuple[int, int]:
         return self.learner.train(rand, step0, ustart)
 
-    def evaluate(
-        self, pool: NDArray[np.float64], u: NDArray[np.float64], ustart: NDArray[np.float64] | None
-    ) -> tuple[int, float]:
+    exact_reused = 0
+
+    def checkpoint(self, pool: NDArray[np.float64]) -> None:
+        self._pool = pool
+
+    def sampled(self, u: NDArray[np.float64], ustart: NDArray[np.float64] | None) -> int:
         q, tis = self.learner.q, self.time_in_state
-        successes = sampled_acceptance(self.mdp, q, pool, u, tis, ustart)
-        exact = exact_acceptance(self.mdp, q, pool, tis) if self.histories is not None else math.nan
-        return successes, exact
+        return sampled_acceptance(self.mdp, q, self._pool, u, tis, ustart)
+
+    def exact(self) -> float:
+        if self.histories is None:
+            return math.nan
+        return exact_acceptance(self.mdp, self.learner.q, self._pool, self.time_in_state)
 
     def q_table(self) -> None:
         return None
