@@ -194,3 +194,51 @@ def test_ctrl_c_keeps_finished_runs_and_resume_completes(tmp_path: Path) -> None
     assert done.returncode == 0, done.stderr.decode()
     assert f"skipped {len(finished)} finished run(s)".encode() in done.stderr
     assert len(list(out.glob("runs/*/run.json"))) == 15
+
+
+def test_work_counts_training_rollout_and_exact_steps() -> None:
+    from sadsl.experiments.work import run_work
+
+    w = run_work(
+        episodes=40, every=5, episode_steps=25, horizon=25, rollouts=100, product_states=612
+    )
+    assert w.points == [1, 6, 11, 16, 21, 26, 31, 36, 40]
+    per_checkpoint = 100 * 25 + 612 * 25
+    assert w.total == 40 * 25 + 9 * per_checkpoint
+    assert w.done(0) == 0
+    assert w.done(1) == 25 + per_checkpoint  # episode 1 is a checkpoint
+    assert w.done(5) == 5 * 25 + per_checkpoint
+    assert w.done(6) == 6 * 25 + 2 * per_checkpoint
+    assert w.done(10**6) == w.total
+    assert all(w.done(e) < w.done(e + 1) for e in range(40))
+
+
+def test_sweep_progress_is_work_weighted(tmp_path: Path) -> None:
+    """A sweep's progress counts work: the big sequential run dwarfs a reach run that has
+    almost as many episodes (by episode count it would be a third of the sweep)."""
+    from sadsl.experiments.sweep import plan_jobs, plan_work
+
+    jobs, _ = plan_jobs(["reach", "sequential"], methods=["sparse"], seeds=[0], out_dir=tmp_path)
+    work = plan_work(jobs)
+    reach, seq = work["reach__sparse__0"], work["sequential__sparse__0"]
+    assert seq.total > 100 * reach.total
+    assert seq.eval_steps == 100 * 250 + 2500 * 250
+
+
+def test_progress_lines_show_the_time_left() -> None:
+    import io
+
+    from sadsl.experiments.progress import Progress, count, duration
+
+    out = io.StringIO()
+    bar = Progress(1, "sweep", unit="steps", parts=4, stream=out)
+    bar.update(0, total=2_000_000)
+    bar.update(500_000)
+    bar.update(1_999_999)
+    bar.update(2_000_000)
+    lines = out.getvalue().splitlines()
+    assert lines[0].startswith("sweep: 500.0k/2.0M steps (25%) ") and "left" in lines[0]
+    assert lines[-1].startswith("sweep: 2.0M/2.0M steps (100%) ") and "left" not in lines[-1]
+    assert len(lines) == 3  # one line per quarter (the 75% line came with 1,999,999)
+    assert [count(v) for v in (950, 12_500, 3_400_000, 1.2e9)] == ["950", "12.5k", "3.4M", "1.2G"]
+    assert [duration(v) for v in (42, 185, 3720)] == ["42s", "3m05s", "1h02m"]

@@ -103,19 +103,20 @@ def run(args: argparse.Namespace) -> int:
     if not jobs:
         raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
     n_jobs = args.jobs or os.cpu_count() or 1
-    total = sum(j.episodes for j in jobs)
+    episodes = sum(j.episodes for j in jobs)
     print(
-        f"sadsl experiment: {len(jobs)} runs ({total:,} episodes) on {n_jobs} processes -> {out}",
+        f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {n_jobs} processes "
+        f"-> {out}",
         file=sys.stderr,
     )
-    bar = Progress(total, "experiment", every=max(total // 20, 1))
+    bar = Progress(1, "experiment", unit="steps", parts=20)
     t0 = time.perf_counter()
     try:
         result = run_sweep(
             jobs,
             n_jobs=n_jobs,
             resume=args.resume,
-            progress=lambda done, _t, last: bar.update(done),
+            progress=lambda done, total, _last: bar.update(done, total=total),
         )
     except KeyboardInterrupt:
         bar.close()

@@ -39,27 +39,43 @@ def run(args: argparse.Namespace) -> int:
     from ..api import load_task
     from ..experiments.progress import Progress
     from ..experiments.run import run_dir_name, train, write_run
+    from ..experiments.work import run_work
+    from ..rl.product import build_product
 
     if args.episodes is not None and args.episodes < 1:
         raise UsageError("sadsl: --episodes must be positive")
     if args.seed < 0:
         raise UsageError("sadsl: --seed must be a non-negative integer")
     task = load_task(task_path(args.task))
-    total = args.episodes or task.train.episodes
+    episodes = args.episodes or task.train.episodes
+    product = build_product(task)
+    cfg = task.train
+    work = run_work(
+        episodes=episodes,
+        every=cfg.eval_every,
+        episode_steps=product.horizon,
+        horizon=product.horizon,
+        rollouts=cfg.eval_rollouts,
+        product_states=product.n_states,
+    )
     progress = Progress(
-        total, f"{task.name}/{args.method}/seed {args.seed}", enabled=not args.quiet
+        work.total,
+        f"{task.name}/{args.method}/seed {args.seed}",
+        unit="steps",
+        enabled=not args.quiet,
     )
 
     def report(done: int, _total: int, exact: float) -> None:
-        progress.update(done, exact=exact)
+        progress.update(work.done(done), exact=exact)
 
     try:
         record = train(
             task,
             args.method,
             args.seed,
-            episodes=args.episodes,
+            episodes=episodes,
             engine=args.engine,
+            product=product,
             progress=report,
         )
     finally:

@@ -35,6 +35,7 @@ __all__ = [
     "RunRecord",
     "checkpoints",
     "curve_csv",
+    "npy_parts",
     "run_dir_name",
     "train",
     "write_run",
@@ -136,8 +137,10 @@ def train(
     engine: str = "numba",
     product: Product | None = None,
     progress: ProgressFn | None = None,
+    keep_q: bool = True,
 ) -> RunRecord:
-    """Train one learner on ``task`` with a registered ``method`` (``sadsl.rl.method_names()``)."""
+    """Train one learner on ``task`` with a registered ``method`` (``sadsl.rl.method_names()``);
+    ``keep_q=False`` leaves the final Q table out of the record (a sweep saves memory)."""
     m = get_method(method)
     cfg = task.train
     n_episodes = int(episodes if episodes is not None else cfg.episodes)
@@ -189,7 +192,7 @@ def train(
         if progress is not None:
             progress(done, n_episodes, exact)
     record.curve = curve
-    record.q = learner.q_table()
+    record.q = learner.q_table() if keep_q else None
     record.train_seconds, record.sampled_seconds, record.exact_seconds = seconds
     record.exact_reused = learner.exact_reused
     record.steps, record.accepted_training_episodes = steps, accepted
@@ -217,6 +220,15 @@ def curve_csv(record: RunRecord) -> str:
     return buf.getvalue()
 
 
+def npy_parts(array: NDArray[Any]) -> tuple[bytes, memoryview]:
+    """The bytes of ``np.save(array)`` as (header, the array's own memory): written without
+    copying a table that may be tens of megabytes."""
+    a = np.ascontiguousarray(array)
+    head = io.BytesIO()
+    np.lib.format.write_array_header_1_0(head, np.lib.format.header_data_from_array_1_0(a))
+    return head.getvalue(), a.reshape(-1).view(np.uint8).data
+
+
 def write_run(record: RunRecord, out_dir: str | Path, *, save_q: bool = True) -> Path:
     """Write ``curve.csv``, ``q.npy`` (unless ``save_q`` is false) and, last, ``run.json``
     under ``out_dir``, each atomically: a run with a ``run.json`` is complete."""
@@ -224,8 +236,6 @@ def write_run(record: RunRecord, out_dir: str | Path, *, save_q: bool = True) ->
     d.mkdir(parents=True, exist_ok=True)
     atomic_write_text(d / "curve.csv", curve_csv(record))
     if save_q and record.q is not None:
-        buf = io.BytesIO()
-        np.save(buf, record.q)
-        atomic_write_bytes(d / "q.npy", buf.getvalue())
+        atomic_write_bytes(d / "q.npy", npy_parts(record.q))
     atomic_write_text(d / "run.json", json.dumps(record.summary(), indent=2) + "\n")
     return d

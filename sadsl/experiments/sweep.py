@@ -22,11 +22,12 @@ from typing import Any
 from ..api import load_task
 from ..errors import NotApplicableError
 from ..rl.methods import get_method
-from ..rl.tasks import PAPER_TASKS, Task, find_task
+from ..rl.tasks import PAPER_TASKS, Task, TrainConfig, find_task
+from .work import RunWork, run_work
 
-__all__ = ["Job", "SweepResult", "load_plan", "plan_jobs", "run_sweep"]
+__all__ = ["Job", "SweepResult", "load_plan", "plan_jobs", "plan_work", "run_sweep"]
 
-ProgressFn = Callable[[int, int, str], None]  # (episodes done, total, last finished job)
+ProgressFn = Callable[[int, int, str], None]  # (work done, total work, last finished job)
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,30 @@ def plan_jobs(
     return jobs, loaded
 
 
+def plan_work(jobs: Sequence[Job]) -> dict[str, RunWork]:
+    """Each job's work (:mod:`sadsl.experiments.work`), by job name; each task is loaded
+    and its product built once."""
+    from ..rl.product import build_product
+
+    sizes: dict[str, tuple[TrainConfig, int, int]] = {}
+    out: dict[str, RunWork] = {}
+    for job in jobs:
+        if job.task_path not in sizes:
+            task = load_task(job.task_path)
+            product = build_product(task)
+            sizes[job.task_path] = (task.train, product.horizon, product.n_states)
+        cfg, horizon, states = sizes[job.task_path]
+        out[job.name] = run_work(
+            episodes=job.episodes,
+            every=cfg.eval_every,
+            episode_steps=horizon,
+            horizon=horizon,
+            rollouts=cfg.eval_rollouts,
+            product_states=states,
+        )
+    return out
+
+
 def load_plan(out_dir: str | Path) -> list[Job] | None:
     """The jobs recorded in ``OUT/sweep.json`` by an earlier (perhaps interrupted) sweep."""
     path = Path(out_dir) / "sweep.json"
@@ -159,12 +184,18 @@ def _run_job(job: Job) -> dict[str, Any]:
     t0 = time.perf_counter()
     try:
         record = train(
-            task, job.method, job.seed, episodes=job.episodes, engine=job.engine, progress=report
+            task,
+            job.method,
+            job.seed,
+            episodes=job.episodes,
+            engine=job.engine,
+            progress=report,
+            keep_q=False,  # Q tables are large; curves are the result
         )
     except NotApplicableError as exc:
         return {"job": job.name, "skipped": str(exc)}
     record.extra["wall_seconds"] = round(time.perf_counter() - t0, 3)
-    write_run(record, job.run_dir, save_q=False)  # Q tables are large; curves are the result
+    write_run(record, job.run_dir)
     return {"job": job.name, "final_exact": record.final_exact}
 
 
@@ -175,20 +206,22 @@ def run_sweep(
     resume: bool = False,
     progress: ProgressFn | None = None,
 ) -> SweepResult:
-    """Run the jobs over ``n_jobs`` processes; finished runs are skipped when resuming."""
+    """Run the jobs over ``n_jobs`` processes; finished runs are skipped when resuming.
+    ``progress`` is told the work done (:mod:`sadsl.experiments.work`) as runs advance."""
     if not jobs:
         raise ValueError("nothing to run")
     out_dir = Path(jobs[0].out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     todo = [j for j in jobs if not (resume and j.done)]
     skipped = [j for j in jobs if resume and j.done]
-    total = sum(j.episodes for j in jobs)
+    work = plan_work(jobs) if progress is not None else {}
     done_eps = {j.name: (j.episodes if j in skipped else 0) for j in jobs}
     t0 = time.perf_counter()
 
     def tick(last: str) -> None:
         if progress is not None:
-            progress(sum(done_eps.values()), total, last)
+            done = sum(work[name].done(e) for name, e in done_eps.items())
+            progress(done, sum(w.total for w in work.values()), last)
 
     tick("")
     if not todo:

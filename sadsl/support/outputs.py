@@ -33,12 +33,16 @@ from pathlib import Path
 from ..errors import Diagnostic, OutputError
 
 __all__ = [
+    "Data",
     "atomic_write_bytes",
     "atomic_write_text",
     "is_stream",
     "output_error",
     "resolve_output",
 ]
+
+#: What :func:`atomic_write_bytes` writes: bytes, any buffer, or a tuple of buffers.
+Data = bytes | bytearray | memoryview | tuple[bytes | bytearray | memoryview, ...]
 
 _MAX_LINKS = 40  # as the kernel's limit for one lookup
 
@@ -171,9 +175,11 @@ def is_stream(path: str | Path) -> bool:
     return info is not None and not stat.S_ISREG(info.st_mode)
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
+def atomic_write_bytes(path: str | Path, data: Data) -> Path:
     """Write ``data`` to ``path`` safely (see the module docstring); returns the file written.
 
+    ``data`` is bytes, or any buffer, or a tuple of buffers written one after the other
+    (a large array goes out without a copy: its header, then ``memoryview(array)``).
     Raises :class:`~sadsl.errors.OutputError` (also an ``OSError``) naming the path.
     """
     fd = _own_fd(Path(path))
@@ -193,37 +199,44 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     return target
 
 
-def _write_fd(target: Path, fd: int, data: bytes) -> None:
+def _parts(data: Data) -> tuple[memoryview, ...]:
+    chunks = data if isinstance(data, tuple) else (data,)
+    return tuple(memoryview(c).cast("B") for c in chunks)
+
+
+def _write_all(fd: int, data: Data) -> None:
+    for view in _parts(data):
+        while view:
+            view = view[os.write(fd, view) :]
+
+
+def _write_fd(target: Path, fd: int, data: Data) -> None:
     """Write to one of our own file descriptors, after what Python has buffered for it."""
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(Exception):
             if stream is not None and stream.fileno() == fd:
                 stream.flush()
     try:
-        view = memoryview(data)
-        while view:
-            view = view[os.write(fd, view) :]
+        _write_all(fd, data)
     except OSError as exc:
         raise output_error(target, exc) from None
 
 
-def _write_stream(target: Path, data: bytes) -> None:
+def _write_stream(target: Path, data: Data) -> None:
     """A character device or FIFO: open it for writing (no truncation, no temp file)."""
     try:
         fd = os.open(target, os.O_WRONLY | os.O_NOCTTY)
     except OSError as exc:
         raise output_error(target, exc) from None
     try:
-        view = memoryview(data)
-        while view:
-            view = view[os.write(fd, view) :]
+        _write_all(fd, data)
     except OSError as exc:
         raise output_error(target, exc) from None
     finally:
         os.close(fd)
 
 
-def _replace(target: Path, data: bytes, info: os.stat_result | None) -> None:
+def _replace(target: Path, data: Data, info: os.stat_result | None) -> None:
     """Write a temporary file beside ``target``, flush it to disk, rename it over ``target``."""
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
@@ -237,7 +250,8 @@ def _replace(target: Path, data: bytes, info: os.stat_result | None) -> None:
             os.fchmod(fd, _mode_for(info))  # mkstemp makes 0600 files; keep the usual mode
             with os.fdopen(fd, "wb") as fh:
                 fd = -1
-                fh.write(data)
+                for part in _parts(data):
+                    fh.write(part)
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, target)

@@ -41,7 +41,8 @@ class Learner(Protocol):
         the model is too large to enumerate)."""
 
     def q_table(self) -> NDArray[Any] | None:
-        """A copy of the final Q table (None where there is no dense table)."""
+        """The final Q table, published row order (None where there is no dense table);
+        called once, after training (a learner may hand over its own table)."""
 
     def extra(self) -> dict[str, Any]:
         """Facts for the run record (state counts, constants), JSON values."""

@@ -42,6 +42,7 @@ __all__ = [
     "greedy_caches",
     "greedy_policy",
     "policy_q",
+    "publish_in_place",
     "sampled_acceptance",
     "to_published",
     "to_storage",
@@ -118,6 +119,43 @@ def to_published(q: NDArray[Any], n_states: int) -> NDArray[Any]:
     return np.ascontiguousarray(
         q.reshape(n_states, n_times, -1).transpose(1, 0, 2).reshape(q.shape[0], -1)
     )
+
+
+def _publish_in_place(Q: Any, n_states: int, n_times: int, n_actions: int, seen: Any) -> None:
+    """Reorder the rows of the flat table ``Q`` from state-major ``x * T + t`` to the
+    published ``t * n_states + x`` in place, cycle by cycle (``seen``: one zero per row)."""
+    n_rows = n_states * n_times
+    tmp = np.empty(n_actions)
+    for start in range(n_rows):
+        if seen[start]:
+            continue
+        for b in range(n_actions):
+            tmp[b] = Q[start * n_actions + b]
+        cur = start
+        while True:
+            seen[cur] = 1
+            t, x = divmod(cur, n_states)  # the published row ``cur`` is stored at src
+            src = x * n_times + t
+            if src == start:
+                break
+            for b in range(n_actions):
+                Q[cur * n_actions + b] = Q[src * n_actions + b]
+            cur = src
+        for b in range(n_actions):
+            Q[cur * n_actions + b] = tmp[b]
+
+
+_publish = njit(_publish_in_place)
+
+
+def publish_in_place(q: NDArray[np.float64], n_states: int) -> NDArray[np.float64]:
+    """:func:`to_published` without a copy: ``q`` (2-D, state-major rows) is reordered in
+    place and returned; a time-indexed Q table of the sequential task is 45 MB."""
+    n_times = q.shape[0] // n_states
+    if n_times > 1:
+        flat = q.reshape(-1)  # a view: q is C-contiguous
+        _publish(flat, n_states, n_times, q.shape[1], np.zeros(q.shape[0], dtype=np.uint8))
+    return q
 
 
 def policy_q(policy: NDArray[np.int64], n_actions: int) -> NDArray[np.float64]:

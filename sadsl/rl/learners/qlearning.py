@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from ..product import Product
 from ..rewards import RewardTables
 from ..tasks import TrainConfig
-from .evaluate import Evaluator, to_published
+from .evaluate import Evaluator, publish_in_place, to_published
 from .jit import numba_available
 from .kernel import compiled_kernel, reference_kernel
 from .rows import MASK_ACTIONS
@@ -139,8 +139,13 @@ class Engine:
         raise NotImplementedError
 
     def q_table(self) -> NDArray[np.float64]:
-        """A copy of the Q table."""
+        """A copy of the Q table (published row order)."""
         raise NotImplementedError
+
+    def final_q(self) -> NDArray[np.float64]:
+        """The Q table (published row order) once training is over: the engine may give
+        up its own table to make it, so train no more after this call."""
+        return self.q_table()
 
     def q_view(self) -> NDArray[np.float64]:
         """The Q table for reading between blocks, in the engine's storage order."""
@@ -213,6 +218,13 @@ class NumbaEngine(Engine):
 
     def q_table(self) -> NDArray[np.float64]:
         return to_published(self.q_view(), self.inputs.tables.n_states)
+
+    def final_q(self) -> NDArray[np.float64]:
+        """The engine's own table, reordered in place (no 45 MB copy); the engine is
+        done with it."""
+        q = publish_in_place(self.q_view(), self.inputs.tables.n_states)
+        self.Q = np.zeros(0)
+        return q
 
     def q_view(self) -> NDArray[np.float64]:
         """The Q table in storage order (state-major with time in the state)."""
@@ -296,7 +308,8 @@ class QLearner:
         return self.evaluator.exact()
 
     def q_table(self) -> NDArray[np.float64]:
-        return self.learner.q_table()
+        """The final Q table (published row order); call it once, after training."""
+        return self.learner.final_q()
 
     def extra(self) -> dict[str, Any]:
         return {}
