@@ -1,4 +1,5 @@
-"""``sadsl bench``: training steps/s per engine, table-build and value-iteration times."""
+"""``sadsl bench``: training steps/s per engine, table-build and value-iteration times,
+evaluation per checkpoint, and (on request) one whole run and the default sweep."""
 
 from __future__ import annotations
 
@@ -11,7 +12,9 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("bench", help="benchmark the RL backend (steps/s, table and VI times)")
+    p = sub.add_parser(
+        "bench", help="benchmark the RL backend (steps/s, evaluation, runs, the sweep)"
+    )
     p.add_argument(
         "--task",
         default="sequential",
@@ -20,6 +23,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument("--repeat", type=int, default=3, help="best of N for numba (default 3)")
     p.add_argument("--episodes", type=int, help="training episodes per measurement")
+    p.add_argument(
+        "--run", action="store_true", help="also time one whole symbolic run of the task"
+    )
+    p.add_argument(
+        "--sweep",
+        choices=("quick", "full"),
+        help="also time the default 'sadsl experiment' (full: about a minute or two)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -27,6 +38,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def run(args: argparse.Namespace) -> int:
     from ..experiments.bench import bench, format_bench
 
-    result = bench(args.task, episodes=args.episodes, repeat=max(args.repeat, 1))
+    result = bench(
+        args.task,
+        episodes=args.episodes,
+        repeat=max(args.repeat, 1),
+        run=args.run,
+        sweep=args.sweep,
+    )
     print(json.dumps(result, indent=2) if args.json else format_bench(result))
     return EXIT_OK
