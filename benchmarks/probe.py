@@ -24,7 +24,9 @@ except ImportError:  # pragma: no cover - older checkouts
 
 
 def _peak_mb() -> float:
-    for line in open("/proc/self/status").read().splitlines():
+    with open("/proc/self/status") as fh:
+        status = fh.read()
+    for line in status.splitlines():
         if line.startswith("VmHWM:"):
             return int(line.split()[1]) / 1024
     return float("nan")
@@ -33,7 +35,7 @@ def _peak_mb() -> float:
 def train_speed(engine: str, layout: str, episodes: int) -> dict[str, Any]:
     """Training steps/s on the sequential task, symbolic reward, one checkpoint at the
     end (so nearly all the time is training), best of three for numba."""
-    task = sadsl.load_task("sequential")
+    task = sadsl.load_task("specs/sequential.toml")  # run from the checkout's root
     cfg = dataclasses.replace(task.train, time_in_state=layout == "tsq", eval_every=episodes)
     task = dataclasses.replace(task, train=cfg)
     train(task, "symbolic", 0, episodes=2, engine=engine)  # numba loads its cache here
@@ -46,7 +48,7 @@ def train_speed(engine: str, layout: str, episodes: int) -> dict[str, Any]:
 
 def one_run(task_name: str, method: str) -> dict[str, Any]:
     """One run with the task's own configuration: training and evaluation seconds."""
-    task = sadsl.load_task(task_name)
+    task = sadsl.load_task(f"specs/{task_name}.toml")
     train(task, method, 0, episodes=2)  # warm-up
     r = train(task, method, 0)
     checkpoints = len(r.curve["episode"])

@@ -211,6 +211,10 @@ def test_bench_prints_figures() -> None:
         "value_iteration_seconds",
         "table_build_seconds",
         "numba_steps_per_second_tsq",
+        "eval_dense_ms",
+        "eval_kernel_ms",
+        "eval_reuse_check_ms",
+        "eval_rollouts_ms",
     ):
         assert data[key] > 0
 
@@ -340,3 +344,14 @@ def test_other_write_errors_are_still_reported(tmp_path: Path) -> None:
     done = run("compile", "specs/sequential.sa", "-o", str(tmp_path))
     assert done.returncode == 2
     assert f"cannot write {tmp_path}: it is a directory" in done.stderr
+
+
+def test_bench_measures_one_run_in_a_fresh_process() -> None:
+    from sadsl.experiments.measure import one_run
+
+    r = one_run("reach")
+    assert r["task"] == "reach" and r["steps"] > 0 and r["checkpoints"] == 101
+    # the peak is read inside the child: far below what the kernel's ru_maxrss would say
+    # for a child forked from this (large) test process
+    assert 50 < r["runtime_mb"] <= r["peak_mb"] < 1000
+    assert 0 < r["train_seconds"] + r["exact_seconds"] + r["sampled_seconds"] <= r["cpu_seconds"]

@@ -56,14 +56,15 @@ def _measured_main(argv: list[str]) -> int:
     """``python -m sadsl.experiments.measure PEAK_FILE ARGS...``: run ``sadsl ARGS`` here,
     then write this process's and its children's peak memory to PEAK_FILE."""
     import resource
-
-    from ..cli import main
+    import runpy
 
     out, args = argv[0], argv[1:]
-    try:
-        code = main(args)
+    sys.argv = ["sadsl", *args]
+    code = 0
+    try:  # exactly what ``python -m sadsl ARGS`` runs
+        runpy.run_module("sadsl", run_name="__main__", alter_sys=True)
     except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     Path(out).write_text(json.dumps({"self_kb": _high_water_kb(), "children_kb": children}))
     return code
