@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, Self
 
 __all__ = [
     "ArgumentTypeError",
@@ -22,6 +22,7 @@ __all__ = [
     "Span",
     "SpecError",
     "SpecSyntaxError",
+    "SweepError",
     "TaskError",
     "diagnostics_to_json",
     "render_diagnostic",
@@ -185,6 +186,11 @@ class SadslError(Exception):
     def __str__(self) -> str:
         return render_diagnostics(self.diagnostics)
 
+    def __reduce__(self) -> tuple[object, ...]:
+        # Errors cross process boundaries (sweep workers): rebuild from the diagnostics,
+        # not from ``args`` (the rendered text).
+        return (_restore, (type(self), self.diagnostics, {}))
+
     @classmethod
     def single(
         cls,
@@ -192,7 +198,7 @@ class SadslError(Exception):
         message: str,
         span: Span | None = None,
         hint: str | None = None,
-    ) -> SadslError:
+    ) -> Self:
         return cls([Diagnostic("error", code, message, span, hint)])
 
 
@@ -218,6 +224,10 @@ class NotApplicableError(SadslError):
 
 class TaskError(SadslError):
     """A task file (TOML) is malformed or inconsistent with its spec."""
+
+
+class SweepError(SadslError):
+    """A sweep cannot start, resume or finish as asked (codes S001-S099)."""
 
 
 def _restore(

@@ -109,9 +109,7 @@ def test_resume_skips_finished_runs(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert (victim / "run.json").is_file()
 
 
-def test_resume_reruns_runs_of_another_budget(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_resume_refuses_another_budget(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     args = [
         "experiment",
         "reach",
@@ -127,10 +125,12 @@ def test_resume_reruns_runs_of_another_budget(
     ]
     assert main([*args, "--quick"]) == 0
     capsys.readouterr()
-    assert main([*args, "--resume"]) == 0  # the full budget: the quick run does not count
-    assert "skipped" not in capsys.readouterr().err
+    # The full budget is another plan: the quick run must not pass for it, nor be replaced.
+    assert main([*args, "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "[S002]" in err and "episodes of 1 run(s) (reach__symbolic__0: 50 recorded, 500 now)" in err
     summary = json.loads((tmp_path / "runs" / "reach__symbolic__0" / "run.json").read_text())
-    assert summary["episodes"] == 500
+    assert summary["episodes"] == 50
 
 
 def test_bad_flags_are_usage_errors(tmp_path: Path) -> None:

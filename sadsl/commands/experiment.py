@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
+from typing import Any
 
-from .common import EXIT_OK, UsageError, err, task_path
+from .common import EXIT_ERRORS, EXIT_OK, EXIT_TOOL, EXIT_USAGE, UsageError, err, task_path
 
 __all__ = ["add_parser", "run"]
 
@@ -40,13 +40,39 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="N",
         help="parallel processes (default: the number of CPUs)",
     )
-    p.add_argument("--engine", choices=["numba", "python"], default="numba")
+    p.add_argument("--engine", choices=["numba", "python"], default=None, help="(default numba)")
     p.add_argument(
         "--resume",
         action="store_true",
         help="skip finished runs (in --out, default the latest runs/experiment-*)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/SVG plots")
+    where = p.add_argument_group("where runs execute (docs/cluster.md; needs sadsl[cluster])")
+    where.add_argument(
+        "--scheduler", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tcp://host:8786"
+    )
+    where.add_argument(
+        "--cluster",
+        choices=["local", "slurm", "pbs", "sge", "lsf"],
+        help="start a Dask cluster: local (--jobs workers) or jobs of a batch system",
+    )
+    where.add_argument(
+        "--cluster-config",
+        metavar="FILE.toml",
+        help="the [cluster] table of a batch-system cluster (cores, memory, walltime, ...)",
+    )
+    where.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="print the job script --cluster would submit, and stop",
+    )
+    where.add_argument(
+        "--retries",
+        type=int,
+        default=2,
+        metavar="N",
+        help="times a run is retried when its worker is lost (default 2)",
+    )
     p.set_defaults(func=run)
 
 
@@ -59,24 +85,52 @@ def _csv_list(text: str | None, kind: type) -> list:  # type: ignore[type-arg]
         raise UsageError(f"sadsl: cannot read {text!r} as a comma-separated list") from None
 
 
-def run(args: argparse.Namespace) -> int:
-    import os
+def _check_backend_flags(args: argparse.Namespace) -> None:
+    if args.scheduler and args.cluster:
+        raise UsageError("sadsl: give one of --scheduler and --cluster")
+    batch = args.cluster not in (None, "local")
+    if batch and not args.cluster_config:
+        raise UsageError(f"sadsl: --cluster {args.cluster} needs --cluster-config FILE.toml")
+    if args.cluster_config and not batch:
+        raise UsageError("sadsl: --cluster-config goes with --cluster slurm|pbs|sge|lsf")
+    if args.dry_run and not batch:
+        raise UsageError("sadsl: --dry-run goes with --cluster slurm|pbs|sge|lsf")
+    if args.retries < 0:
+        raise UsageError("sadsl: --retries must be at least 0")
 
-    from ..experiments.progress import Progress
-    from ..experiments.sweep import load_plan, plan_jobs, run_sweep
-    from ..rl.tasks import PAPER_TASKS
+
+def _scale(args: argparse.Namespace) -> float:
+    import math
 
     if args.quick and args.episodes_scale != 1.0:
         raise UsageError("sadsl: --quick is --episodes-scale 0.1; give one of them")
-    scale = 0.1 if args.quick else args.episodes_scale
-    if scale <= 0:
-        raise UsageError("sadsl: --episodes-scale must be positive")
+    scale = 0.1 if args.quick else float(args.episodes_scale)
+    if not math.isfinite(scale) or scale <= 0:
+        raise UsageError(
+            f"sadsl: --episodes-scale must be a finite positive number, got {args.episodes_scale}"
+        )
+    return scale
+
+
+def run(args: argparse.Namespace) -> int:
+    import os
+
+    from ..errors import SweepError
+    from ..experiments.plan import plan_jobs, read_plan
+    from ..experiments.progress import Progress
+    from ..experiments.sweep import run_sweep
+    from ..rl.tasks import PAPER_TASKS
+
+    scale = _scale(args)
     if args.jobs is not None and args.jobs < 1:
         raise UsageError("sadsl: --jobs must be at least 1")
+    _check_backend_flags(args)
     methods = _csv_list(args.methods, str) or None
     seeds = _csv_list(args.seeds, int) or None
     if seeds is not None and any(s < 0 for s in seeds):
         raise UsageError("sadsl: seeds must be non-negative integers")
+    if args.dry_run:
+        return _dry_run(args)
     out = args.out
     if out is None and args.resume:
         previous = sorted(Path("runs").glob("experiment-*"))
@@ -85,52 +139,95 @@ def run(args: argparse.Namespace) -> int:
         out = str(previous[-1])
     if out is None:
         out = f"runs/experiment-{time.strftime('%Y%m%d-%H%M%S')}"
-    # Resuming without a new plan continues exactly the sweep recorded in OUT/sweep.json.
-    fresh_plan = bool(args.tasks or methods or seeds or scale != 1.0)
-    recorded = load_plan(out) if args.resume and not fresh_plan else None
-    jobs = (
-        recorded
-        if recorded
-        else plan_jobs(
-            [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
-            methods=methods,
-            seeds=seeds,
-            episodes_scale=scale,
-            engine=args.engine,
-            out_dir=out,
-        )[0]
-    )
-    if not jobs:
-        raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
     n_jobs = args.jobs or os.cpu_count() or 1
-    episodes = sum(j.episodes for j in jobs)
-    print(
-        f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {n_jobs} processes "
-        f"-> {out}",
-        file=sys.stderr,
-    )
-    bar = Progress(1, "experiment", unit="steps", parts=20)
-    t0 = time.perf_counter()
     try:
-        result = run_sweep(
-            jobs,
-            n_jobs=n_jobs,
-            resume=args.resume,
-            progress=lambda done, total, _last: bar.update(done, total=total),
-        )
+        # Resuming without a new plan continues exactly the sweep recorded in OUT/sweep.json.
+        fresh_plan = bool(args.tasks or methods or seeds or scale != 1.0 or args.engine)
+        if args.resume and not fresh_plan:
+            jobs = read_plan(out).jobs
+        else:
+            jobs = plan_jobs(
+                [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
+                methods=methods,
+                seeds=seeds,
+                episodes_scale=scale,
+                engine=args.engine or "numba",
+                out_dir=out,
+            )[0]
+        if not jobs:
+            raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
+        backend = _backend(args, n_jobs)
+        where = backend.description if backend is not None else f"{n_jobs} processes"
+        episodes = sum(j.episodes for j in jobs)
+        err(f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {where} -> {out}")
+        bar = Progress(1, "experiment", unit="steps", parts=20)
+        t0 = time.perf_counter()
+        try:
+            result = run_sweep(
+                jobs,
+                n_jobs=n_jobs,
+                resume=args.resume,
+                progress=lambda done, total, _last: bar.update(done, total=total),
+                backend=backend,
+                retries=args.retries,
+            )
+        finally:
+            bar.close()
     except KeyboardInterrupt:
-        bar.close()
-        err(
-            f"sadsl: interrupted; finished runs are kept in {out}; continue with "
-            f"'sadsl experiment --resume --out {out}'"
-        )
+        if (Path(out) / "sweep.json").is_file():
+            err(
+                f"sadsl: interrupted; finished runs are kept in {out}; continue with "
+                f"'sadsl experiment --resume --out {out}'"
+            )
+        else:
+            err("sadsl: interrupted before the sweep began; nothing was run")
         return 130
-    bar.close()
+    except SweepError as exc:
+        err(str(exc))
+        code = exc.diagnostics[0].code
+        return EXIT_TOOL if code == "S010" else EXIT_ERRORS if code == "S004" else EXIT_USAGE
     wall = time.perf_counter() - t0
     if result.skipped:
-        print(f"resumed: skipped {len(result.skipped)} finished run(s)", file=sys.stderr)
+        err(f"resumed: skipped {len(result.skipped)} finished run(s)")
+    if result.redone:
+        names = ", ".join(j.name for j in result.redone[:5])
+        err(
+            f"note: {len(result.redone)} run folder(s) were incomplete, unreadable or made "
+            f"under another configuration, and were run again: {names}"
+            + (", ..." if len(result.redone) > 5 else "")
+        )
     paths = write_report(out, plots=not args.no_plots)
     print(f"done in {wall:.1f} s; wrote " + ", ".join(str(p) for p in paths))
+    return EXIT_OK
+
+
+def _backend(args: argparse.Namespace, n_jobs: int) -> Any:
+    """The Dask backend the flags ask for, or None for the local process pool."""
+    if not (args.scheduler or args.cluster):
+        return None
+    from ..experiments.cluster import dask_backend, read_cluster_config
+
+    config = read_cluster_config(args.cluster_config, args.cluster) if args.cluster_config else None
+    return dask_backend(
+        scheduler=args.scheduler, cluster=args.cluster, config=config, n_workers=n_jobs
+    )
+
+
+def _dry_run(args: argparse.Namespace) -> int:
+    from ..errors import SweepError
+    from ..experiments.cluster import job_script, read_cluster_config
+
+    try:
+        config = read_cluster_config(args.cluster_config, args.cluster)
+        script = job_script(args.cluster, config)
+    except SweepError as exc:
+        err(str(exc))
+        return EXIT_TOOL if exc.diagnostics[0].code == "S010" else EXIT_USAGE
+    print(script, end="" if script.endswith("\n") else "\n")
+    err(
+        f"sadsl: --dry-run: the sweep would submit up to {config.max_jobs} such job(s); "
+        "the scheduler's address is filled in when it starts"
+    )
     return EXIT_OK
 
 

@@ -1,71 +1,39 @@
-"""The paper's experiments: a sweep of tasks x methods x seeds, in parallel, resumable.
+"""The paper's experiments: a sweep of tasks x methods x seeds over an executor, resumable.
 
-Each run is written to ``OUT/runs/TASK__METHOD__SEED/`` (``run.json`` last, atomically),
-so an interrupted sweep keeps every finished run and ``resume=True`` skips them.  The
-report (combined CSV, plots, ``summary.md``) is built from the run files alone.
+The driver plans the runs (:mod:`.plan`), writes ``OUT/sweep.json`` before the first run
+starts, submits every unfinished run to a backend (:mod:`.executors`: the local process
+pool by default, or Dask, :mod:`.cluster`) and writes each returned record itself to
+``OUT/runs/TASK__METHOD__SEED/``: the folder is built under a temporary name and renamed
+into place, so it is complete or absent.  A run whose worker is lost is retried (at most
+``retries`` times); each run is written once.  Ctrl-C cancels outstanding work and keeps
+the finished runs; ``resume=True`` runs only the unfinished ones (:mod:`.resume`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
-import multiprocessing as mp
 import os
-import queue
+import pickle
+import shutil
+import tempfile
 import time
-from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..api import load_task
-from ..errors import NotApplicableError
-from ..rl.methods import get_method
-from ..rl.tasks import PAPER_TASKS, Task, TrainConfig, find_task
+from ..errors import SweepError
+from ..rl.tasks import Task, TrainConfig
+from ..support.outputs import atomic_write_text
+from .executors import Backend, LocalPool
+from .plan import Job, Plan, plan_jobs, read_plan, task_fingerprint, write_plan
+from .resume import check_fresh, check_resume, expected_fingerprint, run_state
 from .work import RunWork, run_work
 
 __all__ = ["Job", "SweepResult", "load_plan", "plan_jobs", "plan_work", "run_sweep"]
 
 ProgressFn = Callable[[int, int, str], None]  # (work done, total work, last finished job)
-
-
-@dataclass(frozen=True)
-class Job:
-    """One training run of the sweep."""
-
-    task_path: str
-    task: str
-    method: str
-    seed: int
-    episodes: int
-    engine: str
-    out_dir: str
-
-    @property
-    def name(self) -> str:
-        return f"{self.task}__{self.method}__{self.seed}"
-
-    @property
-    def run_dir(self) -> Path:
-        return Path(self.out_dir) / "runs" / self.name
-
-    @property
-    def done(self) -> bool:
-        """Finished with this very configuration (a run of another budget does not count)."""
-        path = self.run_dir / "run.json"
-        if not path.is_file():
-            return False
-        try:
-            run = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
-            return False
-        return (run.get("task"), run.get("method"), run.get("seed"), run.get("episodes")) == (
-            self.task,
-            self.method,
-            self.seed,
-            self.episodes,
-        )
 
 
 @dataclass
@@ -75,67 +43,23 @@ class SweepResult:
     skipped: list[Job]
     wall_seconds: float
     interrupted: bool = False
+    redone: list[Job] = field(default_factory=list)  # damaged or stale folders run again
 
 
-def _portable(path: Path) -> str:
-    """The task path relative to the working directory when it lies below it."""
-    try:
-        return str(path.resolve().relative_to(Path.cwd().resolve()))
-    except ValueError:
-        return str(path)
-
-
-def _scaled(episodes: int, scale: float) -> int:
-    return max(1, round(episodes * scale))
-
-
-def plan_jobs(
-    tasks: Sequence[str] = PAPER_TASKS,
-    *,
-    methods: Sequence[str] | None = None,
-    seeds: Sequence[int] | None = None,
-    episodes_scale: float = 1.0,
-    engine: str = "numba",
-    out_dir: str | Path,
-) -> tuple[list[Job], dict[str, Task]]:
-    """The runs of a sweep: every task x (requested and applicable) method x seed."""
-    jobs: list[Job] = []
-    loaded: dict[str, Task] = {}
-    for ref in tasks:
-        path = find_task(ref)
-        task = load_task(path)
-        loaded[task.name] = task
-        wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
-        for method in wanted:
-            get_method(method)  # an unknown name is a TaskError naming the methods
-            for seed in seeds if seeds is not None else task.train.seeds:
-                jobs.append(
-                    Job(
-                        _portable(path),
-                        task.name,
-                        method,
-                        int(seed),
-                        _scaled(task.train.episodes, episodes_scale),
-                        engine,
-                        str(out_dir),
-                    )
-                )
-    return jobs, loaded
-
-
-def plan_work(jobs: Sequence[Job]) -> dict[str, RunWork]:
+def plan_work(jobs: Sequence[Job], tasks: Mapping[str, Task] | None = None) -> dict[str, RunWork]:
     """Each job's work (:mod:`sadsl.experiments.work`), by job name; each task is loaded
-    and its product built once."""
+    (unless given) and its product built once."""
+    from ..api import load_task
     from ..rl.product import build_product
 
     sizes: dict[str, tuple[TrainConfig, int, int]] = {}
     out: dict[str, RunWork] = {}
     for job in jobs:
-        if job.task_path not in sizes:
-            task = load_task(job.task_path)
+        if job.task not in sizes:
+            task = (tasks or {}).get(job.task) or load_task(job.task_path)
             product = build_product(task)
-            sizes[job.task_path] = (task.train, product.horizon, product.n_states)
-        cfg, horizon, states = sizes[job.task_path]
+            sizes[job.task] = (task.train, product.horizon, product.n_states)
+        cfg, horizon, states = sizes[job.task]
         out[job.name] = run_work(
             episodes=job.episodes,
             every=cfg.eval_every,
@@ -147,56 +71,64 @@ def plan_work(jobs: Sequence[Job]) -> dict[str, RunWork]:
     return out
 
 
-def load_plan(out_dir: str | Path) -> list[Job] | None:
-    """The jobs recorded in ``OUT/sweep.json`` by an earlier (perhaps interrupted) sweep."""
-    path = Path(out_dir) / "sweep.json"
-    if not path.is_file():
-        return None
+def load_plan(out_dir: str | Path) -> list[Job]:
+    """The jobs recorded in ``OUT/sweep.json`` (S001 if there is none or it is unreadable)."""
+    return read_plan(out_dir).jobs
+
+
+def _load_tasks(jobs: Sequence[Job]) -> dict[str, Task]:
+    from ..api import load_task
+
+    out: dict[str, Task] = {}
+    for job in jobs:
+        if job.task not in out:
+            out[job.task] = load_task(job.task_path)
+    return out
+
+
+def _shippable(task: Task) -> Task | None:
+    """The task itself when it pickles (workers then need no file), else None (the
+    worker loads it from its path)."""
     try:
-        runs = json.loads(path.read_text())["runs"]
-        return [Job(**{**r, "out_dir": str(out_dir)}) for r in runs]
-    except (OSError, json.JSONDecodeError, KeyError, TypeError):
+        pickle.dumps(task)
+    except Exception:
         return None
+    return task
 
 
-# -- workers ----------------------------------------------------------------------------------
-
-_QUEUE: Any = None
-
-
-def _init_worker(q: Any) -> None:
-    global _QUEUE
-    _QUEUE = q
-    # Keep each worker on one core: the sweep parallelises over processes.
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
-
-
-def _run_job(job: Job) -> dict[str, Any]:
-    from .run import train, write_run
-
-    task = load_task(job.task_path)
-
-    def report(done: int, total: int, exact: float) -> None:
-        if _QUEUE is not None:
-            _QUEUE.put((job.name, done))
-
-    t0 = time.perf_counter()
+def write_record(job: Job, result: Mapping[str, Any], fingerprint: Mapping[str, Any]) -> Path:
+    """Write a worker's record to ``job.run_dir``: built under a temporary name next to
+    it and renamed into place, so the folder is complete or absent."""
+    final = job.run_dir
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{job.name}.", suffix=".tmp", dir=final.parent))
+    old: Path | None = None
     try:
-        record = train(
-            task,
-            job.method,
-            job.seed,
-            episodes=job.episodes,
-            engine=job.engine,
-            progress=report,
-            keep_q=False,  # Q tables are large; curves are the result
-        )
-    except NotApplicableError as exc:
-        return {"job": job.name, "skipped": str(exc)}
-    record.extra["wall_seconds"] = round(time.perf_counter() - t0, 3)
-    write_run(record, job.run_dir)
-    return {"job": job.name, "final_exact": record.final_exact}
+        atomic_write_text(tmp / "curve.csv", str(result["curve"]))
+        summary = {**result["summary"], "fingerprint": dict(fingerprint)}
+        atomic_write_text(tmp / "run.json", json.dumps(summary, indent=2) + "\n")
+        if final.exists():
+            old = final.with_name(f".{job.name}.{os.getpid()}.old")
+            final.rename(old)
+        tmp.rename(final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None and not final.exists():
+            old.rename(final)
+            old = None
+        raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    return final
+
+
+def _clean_temporaries(out_dir: Path) -> None:
+    runs = out_dir / "runs"
+    if runs.is_dir():
+        for p in runs.glob(".*__*__*.*"):
+            if p.is_dir() and p.suffix in (".tmp", ".old"):
+                shutil.rmtree(p, ignore_errors=True)
 
 
 def run_sweep(
@@ -205,17 +137,37 @@ def run_sweep(
     n_jobs: int = 2,
     resume: bool = False,
     progress: ProgressFn | None = None,
+    backend: Backend | None = None,
+    tasks: Mapping[str, Task] | None = None,
+    retries: int = 2,
 ) -> SweepResult:
-    """Run the jobs over ``n_jobs`` processes; finished runs are skipped when resuming.
-    ``progress`` is told the work done (:mod:`sadsl.experiments.work`) as runs advance."""
+    """Run the jobs on ``backend`` (default: a local pool of ``n_jobs`` processes); with
+    ``resume``, continue the sweep recorded in ``OUT/sweep.json`` (S001-S003 when that is
+    not possible).  ``progress`` is told the work done (:mod:`.work`) as runs advance.
+    A run whose worker is lost is retried at most ``retries`` times; runs still lost after
+    that end the sweep with S004, once every other run is finished."""
     if not jobs:
         raise ValueError("nothing to run")
     out_dir = Path(jobs[0].out_dir)
+    loaded = dict(tasks) if tasks is not None else _load_tasks(jobs)
+    prints = {name: task_fingerprint(t) for name, t in loaded.items()}
+    if resume:
+        plan = read_plan(out_dir)
+        check_resume(plan, jobs, prints)
+        plan.jobs, plan.tasks = list(jobs), prints
+    else:
+        check_fresh(out_dir, jobs)
+        plan = Plan(list(jobs), prints)
     out_dir.mkdir(parents=True, exist_ok=True)
-    todo = [j for j in jobs if not (resume and j.done)]
-    skipped = [j for j in jobs if resume and j.done]
-    work = plan_work(jobs) if progress is not None else {}
-    done_eps = {j.name: (j.episodes if j in skipped else 0) for j in jobs}
+    _clean_temporaries(out_dir)
+    fingerprints = {j.name: expected_fingerprint(j, prints) for j in jobs}
+    states = {j.name: run_state(j, fingerprints[j.name]) for j in jobs}
+    skipped = [j for j in jobs if states[j.name] == "finished"]
+    redone = [j for j in jobs if states[j.name] in ("damaged", "stale")]
+    todo = [j for j in jobs if states[j.name] != "finished"]
+    write_plan(out_dir, plan)  # before the first run starts
+    work = plan_work(jobs, loaded) if progress is not None else {}
+    done_eps = {j.name: (j.episodes if states[j.name] == "finished" else 0) for j in jobs}
     t0 = time.perf_counter()
 
     def tick(last: str) -> None:
@@ -225,81 +177,103 @@ def run_sweep(
 
     tick("")
     if not todo:
-        return SweepResult(out_dir, list(jobs), skipped, 0.0)
-    ctx = mp.get_context("spawn")
-    manager_queue: Any = ctx.Queue()
+        return SweepResult(out_dir, list(jobs), skipped, 0.0, redone=redone)
+    own = backend is None
+    pool: Backend = LocalPool(n_jobs) if backend is None else backend
     interrupted = False
-    pool = ProcessPoolExecutor(
-        max_workers=max(1, n_jobs),
-        mp_context=ctx,
-        initializer=_init_worker,
-        initargs=(manager_queue,),
-    )
-    futures: dict[Future[dict[str, Any]], Job] = {}
     try:
-        futures = {pool.submit(_run_job, j): j for j in todo}
-        pending = set(futures)
-        while pending:
-            finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            _drain(manager_queue, done_eps)
-            for f in finished:
-                job = futures[f]
-                f.result()  # re-raise worker errors here
-                done_eps[job.name] = job.episodes
-                tick(job.name)
-            if not finished:
-                tick("")
+        failed = _drive(pool, todo, loaded, fingerprints, done_eps, tick, retries)
     except KeyboardInterrupt:
         interrupted = True
-        workers = list((getattr(pool, "_processes", None) or {}).values())
-        for f in futures:
-            f.cancel()
-        pool.shutdown(wait=False, cancel_futures=True)
-        for proc in workers:
-            proc.terminate()
+        pool.abort()
         raise
+    except BaseException:
+        pool.abort()
+        raise
+    else:
+        if own:
+            pool.close()
     finally:
-        if not interrupted:
-            pool.shutdown(wait=True)
-        _record_sweep(out_dir, jobs, time.perf_counter() - t0, n_jobs, interrupted)
-    return SweepResult(out_dir, list(jobs), skipped, time.perf_counter() - t0)
+        seconds = time.perf_counter() - t0
+        plan.sessions.append(
+            {
+                "wall_seconds": round(seconds, 3),
+                "jobs": n_jobs,
+                "backend": pool.description,
+                "interrupted": interrupted,
+                "cpu_count": os.cpu_count(),
+            }
+        )
+        write_plan(out_dir, plan)
+    if failed:
+        names = ", ".join(j.name for j in failed[:5]) + (", ..." if len(failed) > 5 else "")
+        raise SweepError.single(
+            "S004",
+            f"{len(failed)} run(s) lost their worker {retries + 1} times and were not "
+            f"finished: {names}",
+            None,
+            f"the other runs are kept; finish with 'sadsl experiment --resume --out {out_dir}'",
+        )
+    return SweepResult(out_dir, list(jobs), skipped, seconds, redone=redone)
 
 
-def _drain(q: Any, done_eps: dict[str, int]) -> None:
-    while True:
-        try:
-            name, done = q.get_nowait()
-        except queue.Empty:
-            return
-        except (OSError, EOFError):  # pragma: no cover - the queue went away
-            return
-        done_eps[name] = max(done_eps.get(name, 0), int(done))
+def _drive(
+    pool: Backend,
+    todo: Sequence[Job],
+    tasks: Mapping[str, Task],
+    fingerprints: Mapping[str, Any],
+    done_eps: dict[str, int],
+    tick: Callable[[str], None],
+    retries: int,
+) -> list[Job]:
+    """Submit, collect, write, retry; returns the runs whose retries ran out."""
+    payload = {name: _shippable(t) for name, t in tasks.items()}
+    futures: dict[Future[dict[str, Any]], Job] = {}
+    attempts = {j.name: 0 for j in todo}
+    written: set[str] = set()
+    failed: list[Job] = []
 
+    def submit(job: Job) -> None:
+        done_eps[job.name] = 0
+        futures[pool.submit(job, payload[job.task])] = job
 
-def _record_sweep(
-    out_dir: Path, jobs: Sequence[Job], seconds: float, n_jobs: int, interrupted: bool
-) -> None:
-    from ..support.outputs import atomic_write_text
-
-    path = out_dir / "sweep.json"
-    previous: dict[str, Any] = {}
-    if path.is_file():
-        try:
-            previous = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            previous = {}
-    sessions = list(previous.get("sessions", []))
-    sessions.append(
-        {
-            "wall_seconds": round(seconds, 3),
-            "jobs": n_jobs,
-            "interrupted": interrupted,
-            "cpu_count": os.cpu_count(),
-        }
-    )
-    data = {
-        "runs": [dataclasses.asdict(j) for j in jobs],
-        "sessions": sessions,
-        "wall_seconds": round(sum(s["wall_seconds"] for s in sessions), 3),
-    }
-    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
+    for job in todo:
+        submit(job)
+    while futures:
+        finished, _ = wait(list(futures), timeout=0.2, return_when=FIRST_COMPLETED)
+        for name, eps in pool.heartbeats():
+            if name in done_eps and name not in written:
+                done_eps[name] = max(done_eps[name], eps)
+        lost: list[Job] = []
+        for f in sorted(finished, key=lambda f: futures[f].name):
+            job = futures.pop(f)
+            try:
+                result = f.result()
+            except Exception as exc:
+                if not pool.is_lost(exc):
+                    raise
+                lost.append(job)
+                continue
+            if job.name in written:
+                continue  # a duplicate of a retried run: the first record stands
+            if "skipped" not in result:
+                write_record(job, result, fingerprints[job.name])
+            written.add(job.name)
+            done_eps[job.name] = job.episodes
+            tick(job.name)
+        if lost:
+            dropped = pool.restart()
+            for job in lost:
+                attempts[job.name] += 1
+                if attempts[job.name] > retries:
+                    failed.append(job)
+                else:
+                    submit(job)
+            if dropped:  # the work in flight went with the old pool: run it again
+                for f, job in sorted(futures.items(), key=lambda fj: fj[1].name):
+                    if job not in lost:
+                        del futures[f]
+                        submit(job)
+        if not finished:
+            tick("")
+    return failed

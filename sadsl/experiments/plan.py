@@ -1,0 +1,246 @@
+"""A sweep's plan: its runs, the fingerprint of everything that determines them, ``sweep.json``.
+
+A run is determined by its task (the task file, the spec text, the compiled and MDP tables,
+the training configuration), its method, seed and episode budget, the engine and the sadsl
+version.  The plan records, per task, a SHA-256 digest of each of these parts, so that a
+resumed sweep can tell exactly what changed since it began (codes S001-S003,
+docs/errors.md).  ``sweep.json`` is written before the first run starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import ArgumentValueError, SweepError
+from ..rl.methods import get_method
+from ..rl.tasks import PAPER_TASKS, Task, find_task
+from ..support.outputs import atomic_write_text
+
+__all__ = [
+    "FINGERPRINT_PARTS",
+    "PLAN_FORMAT",
+    "Job",
+    "Plan",
+    "check_scale",
+    "job_fingerprint",
+    "plan_jobs",
+    "read_plan",
+    "task_fingerprint",
+    "write_plan",
+]
+
+PLAN_FORMAT = "sadsl-sweep/1"
+# The parts of a task's fingerprint, as named in messages.
+FINGERPRINT_PARTS = {
+    "task_file": "the task file",
+    "spec": "the spec text",
+    "tables": "the compiled and MDP tables",
+    "train": "the training configuration",
+}
+# Keys of [train] that choose the runs of a plan rather than determine one run.
+_PLAN_KEYS = ("episodes", "seeds", "methods")
+
+
+@dataclass(frozen=True)
+class Job:
+    """One training run of the sweep."""
+
+    task_path: str
+    task: str
+    method: str
+    seed: int
+    episodes: int
+    engine: str
+    out_dir: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.task}__{self.method}__{self.seed}"
+
+    @property
+    def run_dir(self) -> Path:
+        return Path(self.out_dir) / "runs" / self.name
+
+    def key(self) -> tuple[str, str, int, int, str]:
+        """What identifies the run within a plan (the out folder aside)."""
+        return (self.task, self.method, self.seed, self.episodes, self.engine)
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _file_sha(path: Path | None) -> str:
+    if path is None:
+        return ""
+    try:
+        return _sha(path.read_bytes())
+    except OSError:
+        return ""
+
+
+def task_fingerprint(task: Task) -> dict[str, str]:
+    """SHA-256 digests of the parts of a task that determine its runs (FINGERPRINT_PARTS)."""
+    h = hashlib.sha256()
+    h.update(json.dumps(task.compiled.to_dict(), sort_keys=True).encode())
+    mdp = task.mdp
+    for table in (mdp.successors, mdp.probabilities, mdp.start, mdp.terminal, mdp.labels):
+        h.update(str((table.dtype.str, table.shape)).encode())
+        h.update(table.tobytes())
+    shape = (mdp.label_names, mdp.label_kinds, mdp.action_names, task.horizon)
+    h.update(repr((shape, task.metric, task.region_distance)).encode())
+    train = {k: v for k, v in dataclasses.asdict(task.train).items() if k not in _PLAN_KEYS}
+    return {
+        "task_file": _file_sha(task.path),
+        "spec": _file_sha(task.spec_path),
+        "tables": h.hexdigest(),
+        "train": _sha(json.dumps(train, sort_keys=True, default=repr).encode()),
+    }
+
+
+def job_fingerprint(job: Job, task: Mapping[str, str]) -> dict[str, Any]:
+    """The fingerprint a finished run records in its ``run.json``."""
+    from .. import __version__
+
+    return {**task, "engine": job.engine, "sadsl": __version__, "episodes": job.episodes}
+
+
+def check_scale(scale: object) -> float:
+    """``episodes_scale`` must be a finite positive number (C091 otherwise)."""
+    if isinstance(scale, bool) or not isinstance(scale, int | float):
+        raise ArgumentValueError.single(
+            "C091", f"episodes_scale must be a number, got {scale!r}", None, "e.g. 0.1"
+        )
+    if not math.isfinite(scale) or scale <= 0:
+        raise ArgumentValueError.single(
+            "C091",
+            f"episodes_scale must be a finite positive number, got {scale!r}",
+            None,
+            "e.g. 0.1 for a tenth of every episode budget",
+        )
+    return float(scale)
+
+
+def _portable(path: Path) -> str:
+    """The task path relative to the working directory when it lies below it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _scaled(episodes: int, scale: float) -> int:
+    return max(1, round(episodes * scale))
+
+
+def plan_jobs(
+    tasks: Sequence[str] = PAPER_TASKS,
+    *,
+    methods: Sequence[str] | None = None,
+    seeds: Sequence[int] | None = None,
+    episodes_scale: float = 1.0,
+    engine: str = "numba",
+    out_dir: str | Path,
+) -> tuple[list[Job], dict[str, Task]]:
+    """The runs of a sweep: every task x (requested and applicable) method x seed."""
+    from ..api import load_task
+
+    scale = check_scale(episodes_scale)
+    jobs: list[Job] = []
+    loaded: dict[str, Task] = {}
+    for ref in tasks:
+        path = find_task(ref)
+        task = load_task(path)
+        loaded[task.name] = task
+        wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
+        for method in wanted:
+            get_method(method)  # an unknown name is a TaskError naming the methods
+            for seed in seeds if seeds is not None else task.train.seeds:
+                jobs.append(
+                    Job(
+                        _portable(path),
+                        task.name,
+                        method,
+                        int(seed),
+                        _scaled(task.train.episodes, scale),
+                        engine,
+                        str(out_dir),
+                    )
+                )
+    return jobs, loaded
+
+
+@dataclass
+class Plan:
+    """What ``sweep.json`` records: the runs, each task's fingerprint, the sessions so far."""
+
+    jobs: list[Job]
+    tasks: dict[str, dict[str, str]]
+    sessions: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        from .. import __version__
+
+        return {
+            "format": PLAN_FORMAT,
+            "sadsl": __version__,
+            "runs": [dataclasses.asdict(j) for j in self.jobs],
+            "tasks": self.tasks,
+            "sessions": self.sessions,
+            "wall_seconds": round(sum(float(s["wall_seconds"]) for s in self.sessions), 3),
+        }
+
+
+def write_plan(out_dir: str | Path, plan: Plan) -> Path:
+    """Write ``OUT/sweep.json`` atomically."""
+    return atomic_write_text(
+        Path(out_dir) / "sweep.json", json.dumps(plan.to_dict(), indent=2) + "\n"
+    )
+
+
+def _unreadable(path: Path, why: str) -> SweepError:
+    return SweepError.single(
+        "S001",
+        f"cannot resume the sweep in {path.parent}: {path.name} {why}",
+        None,
+        f"start a sweep there with 'sadsl experiment --out {path.parent}' "
+        "(or name the folder of an earlier sweep)",
+    )
+
+
+def read_plan(out_dir: str | Path) -> Plan:
+    """The plan recorded in ``OUT/sweep.json`` (S001 if there is none or it is unreadable)."""
+    path = Path(out_dir) / "sweep.json"
+    if not path.is_file():
+        raise _unreadable(path, "does not exist")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _unreadable(path, f"cannot be read ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != PLAN_FORMAT:
+        raise _unreadable(path, f'is not a sweep plan (no "format": "{PLAN_FORMAT}")')
+    try:
+        fields = {f.name for f in dataclasses.fields(Job)} - {"out_dir"}
+        jobs = []
+        for r in data["runs"]:
+            if not isinstance(r, dict) or set(r) - {"out_dir"} != fields:
+                raise TypeError(r)
+            if not all(isinstance(r[k], str) for k in ("task_path", "task", "method", "engine")):
+                raise TypeError(r)
+            if not all(type(r[k]) is int and r[k] >= 0 for k in ("seed", "episodes")):
+                raise TypeError(r)
+            jobs.append(Job(**{**r, "out_dir": str(out_dir)}))
+        tasks = {str(k): {str(p): str(d) for p, d in v.items()} for k, v in data["tasks"].items()}
+        sessions = [dict(s) for s in data.get("sessions", [])]
+    except (KeyError, TypeError, AttributeError, ValueError):
+        raise _unreadable(path, "is damaged (its runs or tasks cannot be read)") from None
+    if not jobs:
+        raise _unreadable(path, "plans no runs")
+    return Plan(jobs, tasks, sessions)
