@@ -128,7 +128,8 @@ def test_resume_refuses_another_budget(tmp_path: Path, capsys: pytest.CaptureFix
     # The full budget is another plan: the quick run must not pass for it, nor be replaced.
     assert main([*args, "--resume"]) == 2
     err = capsys.readouterr().err
-    assert "[S002]" in err and "episodes of 1 run(s) (reach__symbolic__0: 50 recorded, 500 now)" in err
+    assert "[S002]" in err
+    assert "episodes of 1 run(s) (reach__symbolic__0: 50 recorded, 500 now)" in err
     summary = json.loads((tmp_path / "runs" / "reach__symbolic__0" / "run.json").read_text())
     assert summary["episodes"] == 50
 

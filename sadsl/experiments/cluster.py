@@ -160,20 +160,30 @@ class DaskBackend(ExecutorBackend):
                 self.cluster.close()
 
 
-def _client(address: Any, what: str) -> Any:
+def _client(address: Any, what: str, timeout: float = 20.0) -> Any:
     try:
         from distributed import Client
     except ImportError:
         raise _missing_extra(what) from None
+    logs = [
+        logging.getLogger(n) for n in logging.root.manager.loggerDict if n.startswith("distributed")
+    ]
+    levels = [log.level for log in logs]
+    for log in logs:  # a refused connection is reported below, once
+        log.setLevel(logging.CRITICAL)
     try:
-        return Client(address, timeout="20s")
+        client = Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError) as exc:
+        # The client's cancelled reconnection logs as it is collected: keep it quiet.
         raise SweepError.single(
             "S012",
             f"cannot connect to the Dask scheduler at {address}: {exc}",
             None,
             "start one with 'dask scheduler' and workers with 'dask worker ADDRESS'",
         ) from None
+    for log, level in zip(logs, levels, strict=True):
+        log.setLevel(level)
+    return client
 
 
 def dask_backend(
@@ -182,12 +192,13 @@ def dask_backend(
     cluster: str | None = None,
     config: ClusterConfig | None = None,
     n_workers: int = 2,
+    connect_timeout: float = 20.0,
 ) -> DaskBackend:
     """Connect to ``scheduler``, or start ``cluster`` ("local" or a JOBQUEUE_KINDS kind
     with its ``config``)."""
     cache = os.environ.get("NUMBA_CACHE_DIR")
     if scheduler is not None:
-        client = _client(scheduler, "--scheduler")
+        client = _client(scheduler, "--scheduler", connect_timeout)
         client.run(setup_worker, cache)
         return DaskBackend(client, f"the Dask scheduler at {scheduler}")
     if cluster == "local":
