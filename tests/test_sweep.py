@@ -193,9 +193,11 @@ def test_resume_refuses_an_edited_spec(tmp_path: Path, capsys: pytest.CaptureFix
 
 def test_a_new_sweep_refuses_a_used_folder(reference: Path, tmp_path: Path) -> None:
     out = _copy_sweep(reference, tmp_path)
-    with pytest.raises(SweepError, match=r"already holds a sweep") as info:
-        run_sweep(_tiny(out), backend=_threads())
+    with pytest.raises(SweepError, match=r"already holds another sweep") as info:
+        run_sweep(_tiny(out)[:3], backend=_threads())
     assert info.value.diagnostics[0].code == "S003"
+    again = run_sweep(_tiny(out), backend=_threads())  # the same plan: started over
+    assert not again.skipped and _curves(out) == _curves(reference)
     (out / "sweep.json").unlink()
     other = plan_jobs(["recurrence"], seeds=[0], episodes_scale=0.01, out_dir=out)[0]
     with pytest.raises(SweepError, match=r"holds 4 run\(s\) that are not part of this sweep"):

@@ -86,18 +86,26 @@ def _refuse_foreign(out_dir: Path, foreign: list[str]) -> SweepError:
 
 
 def check_fresh(out_dir: Path, jobs: Sequence[Job]) -> None:
-    """A new sweep needs a folder without another sweep or its runs (S003)."""
+    """A new sweep needs a folder without another sweep or runs outside its plan (S003);
+    a folder holding the same plan is started over."""
+    from .plan import read_plan
+
     if (out_dir / "sweep.json").exists():
-        raise SweepError.single(
-            "S003",
-            f"{out_dir} already holds a sweep (sweep.json)",
-            None,
-            f"continue it with 'sadsl experiment --resume --out {out_dir}', "
-            "or start this one in another --out folder",
-        )
+        try:
+            same = {j.key() for j in read_plan(out_dir).jobs} == {j.key() for j in jobs}
+        except SweepError:
+            same = False
+        if not same:
+            raise SweepError.single(
+                "S003",
+                f"{out_dir} already holds another sweep (sweep.json)",
+                None,
+                f"continue it with 'sadsl experiment --resume --out {out_dir}', "
+                "or start this one in another --out folder",
+            )
     foreign = foreign_runs(out_dir, jobs)
-    if foreign or any(j.run_dir.exists() for j in jobs):
-        raise _refuse_foreign(out_dir, foreign or [j.name for j in jobs if j.run_dir.exists()])
+    if foreign:
+        raise _refuse_foreign(out_dir, foreign)
 
 
 def _plan_changes(recorded: Sequence[Job], planned: Sequence[Job]) -> list[str]:

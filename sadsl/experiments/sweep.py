@@ -161,7 +161,7 @@ def run_sweep(
     out_dir.mkdir(parents=True, exist_ok=True)
     _clean_temporaries(out_dir)
     fingerprints = {j.name: expected_fingerprint(j, prints) for j in jobs}
-    states = {j.name: run_state(j, fingerprints[j.name]) for j in jobs}
+    states = {j.name: run_state(j, fingerprints[j.name]) if resume else "absent" for j in jobs}
     skipped = [j for j in jobs if states[j.name] == "finished"]
     redone = [j for j in jobs if states[j.name] in ("damaged", "stale")]
     todo = [j for j in jobs if states[j.name] != "finished"]
