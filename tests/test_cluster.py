@@ -37,7 +37,8 @@ def _tables(out: Path) -> tuple[bytes, bytes]:
 def _worker(scheduler_file: Path) -> subprocess.Popen[bytes]:
     cmd = [sys.executable, "-m", "distributed.cli.dask_worker", *LOOPBACK, "--nthreads", "1"]
     cmd += ["--scheduler-file", str(scheduler_file)]
-    return subprocess.Popen(cmd, stderr=subprocess.DEVNULL, start_new_session=True)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    return subprocess.Popen(cmd, stderr=subprocess.DEVNULL, start_new_session=True, env=env)
 
 
 @pytest.fixture(scope="module")
@@ -77,11 +78,22 @@ def pool_sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_a_scheduler_with_two_workers_gives_the_local_pools_bytes(
-    scheduler: tuple[str, list[Any]], pool_sweep: Path, tmp_path: Path
+    scheduler: tuple[str, list[Any]],
+    pool_sweep: Path,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
+    from distributed import Client
+
     address, _ = scheduler
+    cache = str(tmp_path / "numba-cache")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", cache)
     args = ["experiment", "reach", *TINY, "--scheduler", address, "--no-plots"]
-    assert main([*args, "--out", str(tmp_path)]) == 0
+    assert main([*args, "--out", str(tmp_path / "out")]) == 0
+    with Client(address, timeout="30s") as client:  # the driver's cache dir reached them
+        seen = set(client.run(os.environ.get, "NUMBA_CACHE_DIR").values())
+    assert cache in seen and seen <= {cache, None}  # None: a worker that ran no run
+    tmp_path = tmp_path / "out"
     assert _curves(tmp_path) == _curves(pool_sweep)
     assert _tables(tmp_path) == _tables(pool_sweep)
     sessions = json.loads((tmp_path / "sweep.json").read_text())["sessions"]

@@ -23,7 +23,7 @@ from ..errors import SweepError
 from ..rl.tasks import Task
 from .executors import ExecutorBackend
 from .plan import Job
-from .worker import execute, setup_worker
+from .worker import execute
 
 __all__ = [
     "JOBQUEUE_KINDS",
@@ -137,16 +137,19 @@ def job_script(kind: str, config: ClusterConfig) -> str:
 class DaskBackend(ExecutorBackend):
     """A ``distributed.Client`` (and the cluster this backend started, if any)."""
 
-    def __init__(self, client: Any, description: str, cluster: Any = None) -> None:
+    def __init__(
+        self, client: Any, description: str, cluster: Any = None, cache: str | None = None
+    ) -> None:
         from distributed import KilledWorker
 
         super().__init__(client.get_executor(pure=False), description, lost=(KilledWorker,))
         self.client = client
         self.cluster = cluster
+        self.numba_cache_dir = cache
 
     def submit(self, job: Job, task: Task | None) -> Future[dict[str, Any]]:
         # The task travels with the run: workers need no shared file system.
-        return self.executor.submit(execute, job, task)
+        return self.executor.submit(execute, job, task, self.numba_cache_dir)
 
     def abort(self) -> None:
         self.executor.shutdown(wait=False)  # cancels what is still outstanding
@@ -199,8 +202,7 @@ def dask_backend(
     cache = os.environ.get("NUMBA_CACHE_DIR")
     if scheduler is not None:
         client = _client(scheduler, "--scheduler", connect_timeout)
-        client.run(setup_worker, cache)
-        return DaskBackend(client, f"the Dask scheduler at {scheduler}")
+        return DaskBackend(client, f"the Dask scheduler at {scheduler}", cache=cache)
     if cluster == "local":
         try:
             from distributed import LocalCluster
@@ -219,7 +221,8 @@ def dask_backend(
             silence_logs=logging.CRITICAL,  # teardown chatter of the workers
         )
         client = _client(local, "--cluster local")
-        return DaskBackend(client, f"a local Dask cluster of {n_workers} workers", local)
+        desc = f"a local Dask cluster of {n_workers} workers"
+        return DaskBackend(client, desc, local, cache)
     if cluster in JOBQUEUE_KINDS and config is not None:
         cls = _job_class(cluster)
         try:
@@ -229,5 +232,5 @@ def dask_backend(
         jq.adapt(minimum_jobs=0, maximum_jobs=config.max_jobs)
         client = _client(jq, f"--cluster {cluster}")
         desc = f"{cluster.upper()} jobs (at most {config.max_jobs}) via {jq.scheduler_address}"
-        return DaskBackend(client, desc, jq)
+        return DaskBackend(client, desc, jq, cache)  # the job script exports its own
     raise ValueError(f"no Dask backend for scheduler={scheduler!r}, cluster={cluster!r}")

@@ -42,9 +42,12 @@ def init_worker(q: Any) -> None:
     q.put(("", os.getpid()))
 
 
-def execute(job: Job, task: Task | None) -> dict[str, Any]:
+def execute(job: Job, task: Task | None, numba_cache_dir: str | None = None) -> dict[str, Any]:
     """Train ``job`` and return ``{"job", "summary", "curve"}`` (or ``{"job", "skipped"}``
-    when the method does not apply)."""
+    when the method does not apply).  ``numba_cache_dir`` is set as ``NUMBA_CACHE_DIR``
+    unless the worker has one (numba is not loaded before the first run's training)."""
+    if numba_cache_dir:
+        setup_worker(numba_cache_dir)
     from ..api import load_task
     from .run import curve_csv, train
 
