@@ -342,3 +342,14 @@ def test_ctrl_c_writes_no_half_runs(tmp_path: Path) -> None:
         assert not d.name.startswith("."), d
         assert {p.name for p in d.iterdir()} == {"curve.csv", "run.json"}
     assert not list(out.glob(".*tmp"))
+
+
+def test_resume_refuses_another_sadsl_version(reference: Path, tmp_path: Path) -> None:
+    out = _copy_sweep(reference, tmp_path)
+    data = json.loads((out / "sweep.json").read_text())
+    data["sadsl"] = "0.0.1"
+    (out / "sweep.json").write_text(json.dumps(data))
+    with pytest.raises(SweepError) as info:
+        run_sweep(read_plan(out).jobs, resume=True, backend=_threads())
+    d = info.value.diagnostics[0]
+    assert d.code == "S002" and any("the sadsl version: 0.0.1 recorded" in n for n in d.notes)

@@ -173,6 +173,8 @@ def run(args: argparse.Namespace) -> int:
             )
         finally:
             bar.close()
+            if backend is not None:
+                backend.close()
     except KeyboardInterrupt:
         if (Path(out) / "sweep.json").is_file():
             err(

@@ -184,18 +184,23 @@ class Plan:
     jobs: list[Job]
     tasks: dict[str, dict[str, str]]
     sessions: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    version: str = dataclasses.field(default_factory=lambda: _version())
 
     def to_dict(self) -> dict[str, Any]:
-        from .. import __version__
-
         return {
             "format": PLAN_FORMAT,
-            "sadsl": __version__,
+            "sadsl": self.version,
             "runs": [dataclasses.asdict(j) for j in self.jobs],
             "tasks": self.tasks,
             "sessions": self.sessions,
             "wall_seconds": round(sum(float(s["wall_seconds"]) for s in self.sessions), 3),
         }
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
 
 
 def write_plan(out_dir: str | Path, plan: Plan) -> Path:
@@ -239,8 +244,9 @@ def read_plan(out_dir: str | Path) -> Plan:
             jobs.append(Job(**{**r, "out_dir": str(out_dir)}))
         tasks = {str(k): {str(p): str(d) for p, d in v.items()} for k, v in data["tasks"].items()}
         sessions = [dict(s) for s in data.get("sessions", [])]
+        version = str(data["sadsl"])
     except (KeyError, TypeError, AttributeError, ValueError):
         raise _unreadable(path, "is damaged (its runs or tasks cannot be read)") from None
     if not jobs:
         raise _unreadable(path, "plans no runs")
-    return Plan(jobs, tasks, sessions)
+    return Plan(jobs, tasks, sessions, version)

@@ -132,7 +132,11 @@ def check_resume(
     """Refuse to resume (S002) when the plan or a task's fingerprint differs from the
     recorded ones; S003 when the folder holds runs outside the plan."""
     out_dir = Path(jobs[0].out_dir)
+    from .plan import _version
+
     changes = _plan_changes(plan.jobs, jobs)
+    if plan.version != _version():
+        changes.append(f"the sadsl version: {plan.version} recorded, {_version()} now")
     paths = {j.task: j.task_path for j in jobs}
     for task, now in sorted(fingerprints.items()):
         was = plan.tasks.get(task)
