@@ -425,7 +425,7 @@ def test_kernel_inputs_schedules() -> None:
     p = build_product(task)
     k = kernel_inputs(p, reward_tables(p, "sparse", task.train), task.train, 500)
     assert k.eps_steps == 0.5 * 500 * 25
-    assert k.lr_inverse and k.lr_floor == 0.01
+    assert k.lr_kind == 1 and k.lr_floor == 0.01 and k.eps_glie == 0 and not k.double
     assert make_engine("python", k, 0.0).q_table().shape == (p.n_states * p.horizon, 9)
     timeless = dataclasses.replace(task.train, time_in_state=False)
     k2 = kernel_inputs(p, reward_tables(p, "sparse", timeless), timeless, 500)

@@ -65,6 +65,7 @@ def _evaluation(task: Task, episodes: int, repeat: int) -> dict[str, float]:
     cfg = task.train
     product = build_product(task)
     tables = product_tables(product)
+    tis = product.time_in_state(cfg.time_in_state)
     rng = np.random.default_rng(0)
     dense, kernel, check, rollouts = [], [], [], []
     for n in sorted({1, max(episodes // 10, 1), max(episodes // 3, 1), episodes}):
@@ -75,7 +76,7 @@ def _evaluation(task: Task, episodes: int, repeat: int) -> dict[str, float]:
         us = rng.random(cfg.eval_rollouts) if len(tables.starts) > 1 else None
         flat, m, c, f, masks = greedy_caches(q, tables.n_states)
         caches = (flat, m, c.astype(np.int8), f.astype(np.int8), masks, pool)
-        ev = Evaluator(tables, cfg.time_in_state)
+        ev = Evaluator(tables, tis)
         ev.checkpoint(*caches)
         ev.exact()  # warm-up (numba loads its cache)
 
@@ -84,7 +85,7 @@ def _evaluation(task: Task, episodes: int, repeat: int) -> dict[str, float]:
             ev.exact()
 
         def old(q: Any = q, pool: Any = pool) -> None:
-            dense_exact_acceptance(tables, q, pool, cfg.time_in_state)
+            dense_exact_acceptance(tables, q, pool, tis)
 
         def sampled(ev: Evaluator = ev, u: Any = u, us: Any = us) -> None:
             ev.sampled(u, us)

@@ -1,7 +1,8 @@
 """One training run: the one checkpoint loop every learner uses, and its run record.
 
 Randomness: ``SeedSequence(seed)`` spawns a training stream and an evaluation stream.
-Training draws three uniforms per (episode, step) in blocks (plus one per episode that
+Training draws three uniforms per (episode, step) in blocks (four with Double
+Q-learning; plus one per episode that
 picks the start state, when the MDP has several), so the numbers depend neither on the
 engine, nor on block sizes, nor on how often the run is evaluated.  At a checkpoint the
 evaluation stream gives the tie-breaking pool, then the rollouts' outcome uniforms (then
@@ -165,7 +166,7 @@ def train(
     for point in checkpoints(n_episodes, cfg.eval_every):
         while done < point:
             block = min(point - done, _BLOCK)
-            rand = train_rng.random((block, learner.episode_steps, 3))
+            rand = train_rng.random((block, learner.episode_steps, learner.step_uniforms))
             ustart = train_rng.random(block) if starts else None
             t0 = clock()
             n_steps, n_acc = learner.train(rand, steps, ustart)

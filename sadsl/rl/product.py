@@ -78,6 +78,45 @@ class Product:
         q, s = divmod(int(state), self.n_env_states)
         return s, q
 
+    @cached_property
+    def longest_undecided(self) -> int | None:
+        """The most locations a run can visit before the automaton decides it (enters the
+        accepting or the rejecting sink), over every sequence of MDP states; None when a
+        run can stay undecided for ever (a cycle of live locations).  When it is at most
+        the horizon, no run ever times out undecided, so the time index adds nothing to
+        the state: what ``time_in_state = "auto"`` checks."""
+        live = [q not in (self.accepting, self.rejecting) for q in range(self.n_locations)]
+        succ = [sorted({int(x) for x in self.delta[q] if live[int(x)]}) for q in range(len(live))]
+        depth: dict[int, int] = {}
+        roots = [int(self.delta[self.compiled.initial, s]) for s in self.mdp.start_states]
+        for root in sorted(set(roots)):
+            if not live[root] or root in depth:
+                continue
+            stack: list[tuple[int, int]] = [(root, 0)]
+            on_path = {root}
+            while stack:  # iterative depth-first search; depth = locations on the longest path
+                q, i = stack.pop()
+                if i < len(succ[q]):
+                    stack.append((q, i + 1))
+                    nxt = succ[q][i]
+                    if nxt in on_path:
+                        return None
+                    if nxt not in depth:
+                        on_path.add(nxt)
+                        stack.append((nxt, 0))
+                    continue
+                on_path.discard(q)
+                depth[q] = 1 + max((depth[x] for x in succ[q]), default=0)
+        return max((depth.get(q, 0) for q in roots), default=0)
+
+    def time_in_state(self, setting: bool | str) -> bool:
+        """Resolve a task's ``time_in_state`` (``"auto"``: time only where a run can still
+        be undecided after the horizon, see :attr:`longest_undecided`)."""
+        if setting == "auto":
+            longest = self.longest_undecided
+            return longest is None or longest > self.horizon
+        return bool(setting)
+
     def _per_location(self, env_mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
         return np.tile(env_mask, self.n_locations)
 

@@ -13,12 +13,13 @@ __all__ = ["Learner"]
 class Learner(Protocol):
     """Trains in blocks of episodes and evaluates its greedy policy at checkpoints.
 
-    ``episode_steps`` uniforms triples are drawn per training episode; with
+    ``episode_steps`` groups of ``step_uniforms`` uniforms are drawn per training episode; with
     ``start_uniforms`` one more uniform per episode (and per rollout) picks the start.
     """
 
     engine: str
     episode_steps: int
+    step_uniforms: int  # uniforms per training step (3; 4 for Double Q-learning)
     horizon: int
     start_uniforms: bool
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from ..methods import Method
 from ..product import Product
 from ..rewards import reward_tables
@@ -15,9 +17,11 @@ __all__ = ["make_learner"]
 def make_learner(
     method: Method, task: Task, product: Product, train: TrainConfig, episodes: int, engine: str
 ) -> Learner:
-    """Check that ``method`` applies to ``task``, then build the learner of one run."""
+    """Check that ``method`` applies to ``task``, then build the learner of one run (with
+    ``time_in_state = "auto"`` resolved for the product, :meth:`Product.time_in_state`)."""
     if method.check is not None:
         method.check(task)
+    train = dataclasses.replace(train, time_in_state=product.time_in_state(train.time_in_state))
     if method.learner is not None:
         return method.learner(task, product, train, episodes, engine)
     return QLearner(product, reward_tables(product, method.name, train), train, episodes, engine)

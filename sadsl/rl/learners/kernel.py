@@ -41,6 +41,7 @@ from .jit import njit, reference
 from .rows import (
     LIST_HELPERS,
     nth_bit,
+    row_argmax,
     row_count,
     row_index,
     row_max,
@@ -57,6 +58,10 @@ def train_kernel(
     C: Any,
     F: Any,
     T: Any,
+    QA: Any,
+    QB: Any,
+    VISITS: Any,
+    SEEN: Any,
     NS: Any,
     CUM: Any,
     END: Any,
@@ -80,14 +85,18 @@ def train_kernel(
     eps_start: float,
     eps_end: float,
     eps_steps: float,
-    lr_inverse: bool,
+    eps_glie: float,
+    lr_kind: int,
     lr_value: float,
     lr_floor: float,
+    lr_omega: float,
+    n_uniforms: int,
     step0: int,
 ) -> tuple[int, int]:
     """Train ``n_episodes`` episodes; returns (steps taken, accepted episodes).
 
-    ``rand[3 * (e * horizon + t) + i]`` holds uniform i of step t of episode e and
+    ``rand[U * (e * horizon + t) + i]`` holds uniform i of step t of episode e (``U`` =
+    ``n_uniforms``: 3, or 4 for Double Q-learning, whose fourth picks the table to update) and
     ``ustart[e]`` the start uniform (read only with several start states); ``step0`` is
     the global step count before the block (it drives the epsilon and alpha schedules).
     ``NS`` and ``CUM`` are indexed ``(x * A + a) * K + k``; the last cumulative entry of a
@@ -95,8 +104,18 @@ def train_kernel(
     ``x'`` accepts, 2 when it ends the episode otherwise (the environment's termination,
     or rejection when it terminates), else 0.  ``M``, ``C``, ``F``, ``T`` cache each row's
     maximum, how many actions attain it, the first that does and the mask of them all.
+
+    Options (empty arrays where unused): Double Q-learning (van Hasselt 2010) keeps ``QA``
+    and ``QB`` and acts on their sum ``Q`` (whose caches are kept as above); the table
+    picked by the step's fourth uniform moves towards ``r + gamma * other[x', argmax own
+    [x']]``.  ``lr_kind`` 0: alpha = ``lr_value``; 1: ``max(floor, 1/(t+1))`` over the
+    global step t; 2: ``max(floor, n(x,a) ** -omega)`` over the visits ``VISITS`` of the
+    pair (this one included).  ``eps_glie > 0``: epsilon = ``min(1, eps_glie / n(x))``
+    over the visits ``SEEN`` of the row (GLIE, Singh et al. 2000), else the linear
+    schedule.
     """
     masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
+    double = len(QA) > 0
     last_t = -1 if boot else horizon - 1  # a bootstrapped time-out: no step ends by time
     eps_slope = eps_end - eps_start
     single_start = len(STARTS) == 1
@@ -112,10 +131,14 @@ def train_kernel(
                 j += 1
             s = STARTS[j]
         pot_s = POT[s]
-        ub = e * horizon * 3
+        ub = e * horizon * n_uniforms
         for t in range(horizon):
             qi = s * horizon + t if tis else s  # rows are stored state-major
-            if step >= eps_steps:
+            if eps_glie > 0.0:
+                n_seen = SEEN[qi] + 1
+                SEEN[qi] = n_seen
+                eps = eps_glie / n_seen
+            elif step >= eps_steps:
                 eps = eps_end
             else:
                 eps = eps_start + eps_slope * step / eps_steps
@@ -135,7 +158,8 @@ def train_kernel(
                     else:
                         a = tied_action(Q, M[qi], a, qi * n_actions, j, n_actions)
             u2 = rand[ub + 2]
-            ub += 3
+            own_a = double and rand[ub + 3] < 0.5  # Double Q: update QA (else QB)
+            ub += n_uniforms
             k = (s * n_actions + a) * n_outcomes
             while u2 >= CUM[k]:
                 k += 1
@@ -153,16 +177,37 @@ def train_kernel(
             else:
                 qi2 = s2 * horizon + t + 1 if tis else s2
                 pot2 = POT[s2]
-                target = scale * (pot_s - gamma * pot2) + gamma * M[qi2]
-            if lr_inverse:
+                if double:  # the other table's value of this table's greedy action
+                    lo2 = qi2 * n_actions
+                    if own_a:
+                        nxt = QB[lo2 + row_argmax(QA, lo2, n_actions)]
+                    else:
+                        nxt = QA[lo2 + row_argmax(QB, lo2, n_actions)]
+                else:
+                    nxt = M[qi2]
+                target = scale * (pot_s - gamma * pot2) + gamma * nxt
+            at = qi * n_actions + a
+            if lr_kind == 0:
+                lr = lr_value
+            elif lr_kind == 1:
                 lr = 1.0 / (step + 1)
                 if lr < lr_floor:
                     lr = lr_floor
             else:
-                lr = lr_value
-            at = qi * n_actions + a
+                n_visits = VISITS[at] + 1
+                VISITS[at] = n_visits
+                lr = n_visits**-lr_omega
+                if lr < lr_floor:
+                    lr = lr_floor
             old = Q[at]
-            new = old + lr * (target - old)
+            if double:
+                if own_a:
+                    QA[at] += lr * (target - QA[at])
+                else:
+                    QB[at] += lr * (target - QB[at])
+                new = QA[at] + QB[at]
+            else:
+                new = old + lr * (target - old)
             Q[at] = new
             m = M[qi]
             if new > m:

@@ -47,9 +47,18 @@ class KernelInputs:
     eps_start: float
     eps_end: float
     eps_steps: float
-    lr_inverse: bool
+    lr_kind: int  # 0 constant, 1 inverse (global step), 2 visits (per state-action pair)
     lr_value: float
     lr_floor: float
+    lr_omega: float
+    eps_glie: float  # > 0: epsilon = min(1, eps_glie / visits of the state)
+    double: bool  # Double Q-learning
+
+    @property
+    def n_uniforms(self) -> int:
+        """Uniforms drawn per step: explore/act, tie or action, outcome (and Double Q's
+        choice of table)."""
+        return 4 if self.double else 3
 
     @property
     def n_actions(self) -> int:
@@ -83,9 +92,12 @@ class KernelInputs:
             self.eps_start,
             self.eps_end,
             self.eps_steps,
-            self.lr_inverse,
+            self.eps_glie,
+            self.lr_kind,
             self.lr_value,
             self.lr_floor,
+            self.lr_omega,
+            self.n_uniforms,
         )
 
 
@@ -108,13 +120,16 @@ def kernel_inputs(
         scale=rewards.scale,
         gamma=rewards.discount,
         bootstrap_timeout=train.timeout == "bootstrap" and not train.time_in_state,
-        time_in_state=train.time_in_state,
+        time_in_state=bool(train.time_in_state),  # resolved by make_learner
         eps_start=train.epsilon.start,
         eps_end=train.epsilon.end,
         eps_steps=train.epsilon.fraction * budget,
-        lr_inverse=train.learning_rate.kind == "inverse",
+        lr_kind=("constant", "inverse", "visits").index(train.learning_rate.kind),
         lr_value=train.learning_rate.value,
         lr_floor=train.learning_rate.floor,
+        lr_omega=train.learning_rate.omega,
+        eps_glie=train.epsilon.c if train.epsilon.kind == "glie" else 0.0,
+        double=train.learner == "double",
     )
 
 
@@ -126,6 +141,19 @@ class Engine:
     def __init__(self, inputs: KernelInputs, q_init: float) -> None:
         self.inputs = inputs
         self.q_init = float(q_init)
+        # Double Q-learning acts on the sum of its two tables: Q = QA + QB
+        self.start_value = 2 * self.q_init if inputs.double else self.q_init
+
+    def option_sizes(self) -> tuple[int, int, int]:
+        """Sizes of the optional tables: QA and QB (Double Q), visits per state-action
+        pair (``visits`` step sizes), visits per state (GLIE); 0 where unused."""
+        k = self.inputs
+        pairs = k.n_q_states * k.n_actions
+        return (
+            pairs if k.double else 0,
+            pairs if k.lr_kind == 2 else 0,
+            k.n_q_states if k.eps_glie > 0 else 0,
+        )
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
@@ -164,15 +192,21 @@ class PythonEngine(Engine):
     def __init__(self, inputs: KernelInputs, q_init: float) -> None:
         super().__init__(inputs, q_init)
         n, a = inputs.n_q_states, inputs.n_actions
-        self.Q = [self.q_init] * (n * a)
-        self.M = [self.q_init] * n
+        self.Q = [self.start_value] * (n * a)
+        self.M = [self.start_value] * n
         self.C = [a] * n
         self.F = [0] * n
         self.T: list[int] = []  # no tie masks (see the kernel's docstring)
+        pairs, visits, seen = self.option_sizes()
+        self.options: tuple[list[Any], ...] = (
+            [self.q_init] * pairs, [self.q_init] * pairs, [0] * visits, [0] * seen,
+        )  # fmt: skip
         self._tables = tuple(arr.tolist() for arr in inputs.arrays())
 
     def q_table(self) -> NDArray[np.float64]:
         q = np.array(self.Q, dtype=np.float64).reshape(-1, self.inputs.n_actions)
+        if self.inputs.double:
+            q /= 2  # the mean of the two tables
         return to_published(q, self.inputs.tables.n_states)
 
     def caches(self) -> tuple[Any, Any, Any, Any, Any]:
@@ -189,6 +223,7 @@ class PythonEngine(Engine):
             self.C,
             self.F,
             self.T,
+            *self.options,
             *self._tables,
             steps,
             starts,
@@ -206,8 +241,8 @@ class NumbaEngine(Engine):
     def __init__(self, inputs: KernelInputs, q_init: float) -> None:
         super().__init__(inputs, q_init)
         n, a = inputs.n_q_states, inputs.n_actions
-        self.Q = np.full(n * a, self.q_init)
-        self.M = np.full(n, self.q_init)
+        self.Q = np.full(n * a, self.start_value)
+        self.M = np.full(n, self.start_value)
         # the tie counts and first maxima are small: compact arrays keep them in cache
         small = np.int8 if a < 2**7 else (np.int16 if a < 2**15 else np.int32)
         self.C = np.full(n, a, dtype=small)
@@ -215,14 +250,24 @@ class NumbaEngine(Engine):
         wide = a > MASK_ACTIONS  # rows too wide for a bit mask: the kernels scan Q
         bits = np.int16 if a < 16 else (np.int32 if a < 32 else np.int64)
         self.T = np.full(0 if wide else n, (1 << min(a, MASK_ACTIONS)) - 1, dtype=bits)
+        pairs, visits, seen = self.option_sizes()
+        self.options = (
+            np.full(pairs, self.q_init), np.full(pairs, self.q_init),
+            np.zeros(visits, dtype=np.int64), np.zeros(seen, dtype=np.int64),
+        )  # fmt: skip
 
     def q_table(self) -> NDArray[np.float64]:
-        return to_published(self.q_view(), self.inputs.tables.n_states)
+        q = to_published(self.q_view(), self.inputs.tables.n_states)
+        if self.inputs.double:
+            q /= 2  # the mean of the two tables
+        return q
 
     def final_q(self) -> NDArray[np.float64]:
         """The engine's own table, reordered in place (no 45 MB copy); the engine is
         done with it."""
         q = publish_in_place(self.q_view(), self.inputs.tables.n_states)
+        if self.inputs.double:
+            q /= 2
         self.Q = np.zeros(0)
         return q
 
@@ -243,6 +288,7 @@ class NumbaEngine(Engine):
             self.C,
             self.F,
             self.T,
+            *self.options,
             *k.arrays(),
             np.ascontiguousarray(rand).reshape(-1),
             np.ascontiguousarray(ustart if ustart is not None else np.zeros(0)),
@@ -285,8 +331,10 @@ class QLearner:
         self.learner = make_engine(engine, self.inputs, train.q_init)
         self.engine = self.learner.name
         self.horizon = self.episode_steps = product.horizon
+        self.step_uniforms = self.inputs.n_uniforms
         self.start_uniforms = len(product.starts) > 1
-        self.evaluator = Evaluator(tables, train.time_in_state, self.engine)
+        self.time_in_state = self.inputs.time_in_state
+        self.evaluator = Evaluator(tables, self.inputs.time_in_state, self.engine)
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None

@@ -16,6 +16,7 @@ __all__ = [
     "MASK_ACTIONS",
     "greedy_rank",
     "nth_bit",
+    "row_argmax",
     "row_count",
     "row_index",
     "row_max",
@@ -88,6 +89,20 @@ def nth_bit(bits: int, first: int, j: int) -> int:
         a += 1
 
 
+def _row_argmax(Q: Any, lo: int, n: int) -> int:
+    """The first action of the row ``Q[lo : lo + n]`` whose value is the row's maximum."""
+    best = 0
+    m = Q[lo]
+    for b in range(1, n):
+        if Q[lo + b] > m:
+            m = Q[lo + b]
+            best = b
+    return best
+
+
+row_argmax = njit(_row_argmax)
+
+
 def _tie_mask(Q: Any, m: float, lo: int, n_actions: int) -> int:
     """The bit mask of the actions whose value in the row at ``Q[lo : lo + n_actions]`` is
     its maximum ``m``."""
@@ -122,5 +137,6 @@ LIST_HELPERS: dict[str, Any] = {
     "greedy_rank": getattr(greedy_rank, "py_func", greedy_rank),
     "nth_bit": getattr(nth_bit, "py_func", nth_bit),
     "tie_mask": _tie_mask,
+    "row_argmax": _row_argmax,
     "tied_action": reference(_tied_action, **_LISTS),
 }

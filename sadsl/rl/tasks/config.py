@@ -10,21 +10,28 @@ __all__ = ["EpsilonSchedule", "LearningRate", "TrainConfig"]
 
 @dataclass(frozen=True)
 class EpsilonSchedule:
-    """epsilon-greedy exploration, linear from ``start`` to ``end`` over the first
-    ``fraction`` of the step budget (``episodes * horizon``), then constant ``end``."""
+    """epsilon-greedy exploration.  ``linear``: from ``start`` to ``end`` over the first
+    ``fraction`` of the step budget (``episodes * horizon``), then constant ``end``;
+    ``glie``: ``min(1, c / n(x))`` after ``n(x)`` visits of the state (greedy in the limit
+    with infinite exploration, Singh et al. 2000)."""
 
     start: float = 1.0
     end: float = 0.05
     fraction: float = 0.5
+    kind: Literal["linear", "glie"] = "linear"
+    c: float = 1.0
 
 
 @dataclass(frozen=True)
 class LearningRate:
-    """``constant``: alpha = value; ``inverse``: alpha_t = max(floor, 1/(t+1)), t = global step."""
+    """``constant``: alpha = value; ``inverse``: alpha_t = max(floor, 1/(t+1)), t = global
+    step; ``visits``: alpha = max(floor, 1/n(x,a)**omega) after n(x,a) updates of the pair
+    (Even-Dar and Mansour 2003: omega in (1/2, 1])."""
 
-    kind: Literal["constant", "inverse"] = "constant"
+    kind: Literal["constant", "inverse", "visits"] = "constant"
     value: float = 0.25
     floor: float = 0.01
+    omega: float = 0.8
 
 
 @dataclass(frozen=True)
@@ -39,7 +46,10 @@ class TrainConfig:
     * ``reward_scale``: c in ``R + c (Phi(s,q) - gamma Phi(s',q'))`` (symbolic, lavaei).
     * ``kappa``: the Lavaei potential's constant; ``beta``: the tau-MDP's log-sum-exp constant.
     * ``terminate_on_reject``: end episodes on entering the rejecting sink.
-    * ``time_in_state``: learn on (t, s, q) (default: exact, see docs/tasks.md) or on (s, q).
+    * ``time_in_state``: learn on (t, s, q) (default: exact, see docs/tasks.md), on (s, q),
+      or ``"auto"``: on (s, q) where the automaton decides every run within the horizon
+      (the time index then only multiplies the table), else on (t, s, q).
+    * ``learner``: ``"q"`` (Q-learning) or ``"double"`` (Double Q-learning).
     * ``failure_potential``: the potential of failed terminations (time-out, rejection):
       ``"zero"`` (SEMANTICS.md 5.3) or ``"reject"`` (Phi_rej).
     * ``timeout``: ``"terminal"`` (SEMANTICS.md 5.3: no bootstrapping at the time-out) or
@@ -61,7 +71,8 @@ class TrainConfig:
     kappa: float = 0.5
     beta: float = 50.0
     terminate_on_reject: bool = False
-    time_in_state: bool = True
+    time_in_state: bool | Literal["auto"] = True
     failure_potential: Literal["zero", "reject"] = "zero"
     timeout: Literal["terminal", "bootstrap"] = "terminal"
     methods: tuple[str, ...] = ("sparse", "symbolic", "lavaei")
+    learner: Literal["q", "double"] = "q"

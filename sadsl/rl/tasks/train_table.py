@@ -32,6 +32,7 @@ TRAIN_KEYS = frozenset(
         "failure_potential",
         "timeout",
         "methods",
+        "learner",
     }
 )
 
@@ -84,7 +85,27 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
     number("kappa", 0.0)
     number("beta", 0.0)
     flag("terminate_on_reject")
-    flag("time_in_state")
+    if "time_in_state" in t:
+        if t["time_in_state"] == "auto" or isinstance(t["time_in_state"], bool):
+            vals["time_in_state"] = t["time_in_state"]
+        else:
+            errs.add(
+                "T004",
+                "train",
+                "time_in_state",
+                f'must be true, false or "auto", got {t["time_in_state"]!r}',
+            )
+    if "learner" in t:
+        if t["learner"] not in ("q", "double"):
+            errs.add(
+                "T005",
+                "train",
+                "learner",
+                f'must be "q" or "double", got {t["learner"]!r}',
+                '"q": Q-learning; "double": Double Q-learning (two tables)',
+            )
+        else:
+            vals["learner"] = t["learner"]
     if "failure_potential" in t:
         if t["failure_potential"] not in ("zero", "reject"):
             bad = t["failure_potential"]
@@ -97,13 +118,14 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
         if t["timeout"] not in ("terminal", "bootstrap"):
             msg = f'must be "terminal" or "bootstrap", got {t["timeout"]!r}'
             errs.add("T005", "train", "timeout", msg)
-        elif t["timeout"] == "bootstrap" and t.get("time_in_state", True):
+        elif t["timeout"] == "bootstrap" and t.get("time_in_state", True) is not False:
             errs.add(
                 "T005",
                 "train",
                 "timeout",
                 "bootstrapping at the time-out needs "
-                "time_in_state = false (with time in the state there is no next step)",
+                "time_in_state = false (with time in the state there is no next step; "
+                '"auto" may keep it)',
             )
         else:
             vals["timeout"] = t["timeout"]
@@ -136,46 +158,87 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
         lr = t["learning_rate"]
         if is_num(lr) and 0 < lr <= 1:
             vals["learning_rate"] = LearningRate("constant", float(lr))
-        elif (
-            isinstance(lr, dict)
-            and lr.get("schedule") == "inverse"
-            and set(lr) <= {"schedule", "floor"}
-        ):
-            floor = lr.get("floor", 0.01)
-            if not is_num(floor) or not 0 < floor <= 1:
-                errs.add(
-                    "T004", "train", "learning_rate", f"floor must be in (0, 1], got {floor!r}"
-                )
-            else:
-                vals["learning_rate"] = LearningRate("inverse", 1.0, float(floor))
         else:
-            errs.add(
-                "T004",
-                "train",
-                "learning_rate",
-                f"must be a number in (0, 1] or "
-                f'{{ schedule = "inverse", floor = 0.01 }}, got {lr!r}',
-            )
+            rate = _learning_rate(lr, errs)
+            if rate is not None:
+                vals["learning_rate"] = rate
     if "epsilon" in t:
         e = t["epsilon"]
         if is_num(e) and 0 <= e <= 1:
             vals["epsilon"] = EpsilonSchedule(float(e), float(e), 0.0)
-        elif (
-            isinstance(e, dict)
-            and set(e) <= {"start", "end", "fraction"}
-            and all(is_num(v) and 0 <= v <= 1 for v in e.values())
-        ):
-            vals["epsilon"] = EpsilonSchedule(
-                float(e.get("start", d.epsilon.start)),
-                float(e.get("end", d.epsilon.end)),
-                float(e.get("fraction", d.epsilon.fraction)),
-            )
         else:
-            errs.add(
-                "T004",
-                "train",
-                "epsilon",
-                "must be a probability or "
-                "{ start = 1.0, end = 0.05, fraction = 0.5 } (values in [0, 1])",
-            )
+            eps = _epsilon(e, d.epsilon, errs)
+            if eps is not None:
+                vals["epsilon"] = eps
     return TrainConfig(**{**d.__dict__, **vals})
+
+
+_LR_FORMS = (
+    'a number in (0, 1], { schedule = "inverse", floor = 0.01 } or '
+    '{ schedule = "visits", omega = 0.8, floor = 0.0 }'
+)
+
+
+def _learning_rate(lr: Any, errs: Errors) -> LearningRate | None:
+    """A scheduled step size: ``inverse`` (over the global step) or ``visits`` (per
+    state-action pair, alpha = max(floor, n^-omega))."""
+    keys = {"inverse": {"schedule", "floor"}, "visits": {"schedule", "floor", "omega"}}
+    kind = lr.get("schedule") if isinstance(lr, dict) else None
+    if kind not in keys or not set(lr) <= keys[kind]:
+        errs.add("T004", "train", "learning_rate", f"must be {_LR_FORMS}, got {lr!r}")
+        return None
+    floor = lr.get("floor", 0.01 if kind == "inverse" else 0.0)
+    omega = lr.get("omega", 0.8)
+    ok = True
+    if not is_num(floor) or not (0 < floor <= 1 if kind == "inverse" else 0 <= floor <= 1):
+        bound = "(0, 1]" if kind == "inverse" else "[0, 1]"
+        errs.add("T004", "train", "learning_rate", f"floor must be in {bound}, got {floor!r}")
+        ok = False
+    if not is_num(omega) or not 0.5 < omega <= 1:
+        errs.add(
+            "T004",
+            "train",
+            "learning_rate",
+            f"omega must be in (0.5, 1], got {omega!r}",
+            "n^-omega converges for omega in (1/2, 1] (Even-Dar and Mansour 2003)",
+        )
+        ok = False
+    if not ok:
+        return None
+    return LearningRate(kind, 1.0, float(floor), float(omega))
+
+
+def _epsilon(e: Any, default: EpsilonSchedule, errs: Errors) -> EpsilonSchedule | None:
+    """A linear (``start``, ``end``, ``fraction``) or GLIE (``schedule = "glie"``, ``c``)
+    exploration schedule."""
+    if isinstance(e, dict) and e.get("schedule") == "glie":
+        c = e.get("c", 1.0)
+        if set(e) <= {"schedule", "c"} and is_num(c) and c > 0:
+            return EpsilonSchedule(1.0, 0.0, 0.0, "glie", float(c))
+        errs.add(
+            "T004",
+            "train",
+            "epsilon",
+            f'must be {{ schedule = "glie", c = 1.0 }} with c > 0, got {e!r}',
+            "GLIE: epsilon = min(1, c / n) after n visits of the state",
+        )
+        return None
+    if (
+        isinstance(e, dict)
+        and set(e) <= {"start", "end", "fraction", "schedule"}
+        and e.get("schedule", "linear") == "linear"
+        and all(is_num(v) and 0 <= v <= 1 for k, v in e.items() if k != "schedule")
+    ):
+        return EpsilonSchedule(
+            float(e.get("start", default.start)),
+            float(e.get("end", default.end)),
+            float(e.get("fraction", default.fraction)),
+        )
+    errs.add(
+        "T004",
+        "train",
+        "epsilon",
+        "must be a probability, { start = 1.0, end = 0.05, fraction = 0.5 } (values in "
+        '[0, 1]) or { schedule = "glie", c = 1.0 }',
+    )
+    return None

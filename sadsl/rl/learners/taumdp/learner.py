@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ....errors import Diagnostic, NotApplicableError
 from ...product import Product
 from ...tasks import Task, TrainConfig
 from .evaluate import QTable, exact_acceptance, sampled_acceptance
@@ -122,6 +123,29 @@ class TauLearner:
         engine: str = "python",
         max_states: int | None = None,
     ) -> None:
+        unsupported = [
+            what
+            for what, used in (
+                ('learner = "double"', train.learner != "q"),
+                ('learning_rate = { schedule = "visits" }', train.learning_rate.kind == "visits"),
+                ('epsilon = { schedule = "glie" }', train.epsilon.kind == "glie"),
+            )
+            if used
+        ]
+        if unsupported:
+            raise NotApplicableError(
+                [
+                    Diagnostic(
+                        "error",
+                        "T100",
+                        f"the tau-MDP learner of task '{task.name}' has no "
+                        + ", no ".join(unsupported),
+                        None,
+                        "these options are for the automaton methods (sparse, symbolic, "
+                        "lavaei); run the tau-MDP with plain Q-learning",
+                    )
+                ]
+            )
         self.mdp = build_taumdp(task, product)
         t0 = time.perf_counter()
         limit = STATE_LIMIT if max_states is None else max_states
@@ -136,9 +160,10 @@ class TauLearner:
         self.setup_seconds = time.perf_counter() - t0
         self.learner = HistoryQLearning(self.mdp, train, episodes, rewards)
         self.episode_steps = self.mdp.steps
+        self.step_uniforms = 3
         self.horizon = self.mdp.horizon
         self.start_uniforms = len(product.starts) > 1
-        self.time_in_state = train.time_in_state
+        self.time_in_state = product.time_in_state(train.time_in_state)
         self._pool: NDArray[np.float64] = np.zeros(0)
 
     def train(
