@@ -38,6 +38,7 @@ def _worker(scheduler_file: Path) -> subprocess.Popen[bytes]:
     cmd = [sys.executable, "-m", "distributed.cli.dask_worker", *LOOPBACK, "--nthreads", "1"]
     cmd += ["--scheduler-file", str(scheduler_file)]
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED"] = "False"  # as docs/cluster.md says
     return subprocess.Popen(cmd, stderr=subprocess.DEVNULL, start_new_session=True, env=env)
 
 

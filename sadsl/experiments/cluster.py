@@ -37,6 +37,9 @@ __all__ = [
 JOBQUEUE_KINDS = ("slurm", "pbs", "sge", "lsf")
 _OWN_KEYS = ("max_jobs", "numba_cache_dir")
 _SCHEDULER_PLACEHOLDER = "tcp://SCHEDULER:8786"
+# Dask's statistical profiler samples each worker's stack every 10 ms: it slows the
+# Python parts of a run by up to 2x (measured; docs/cluster.md).  Off on the workers we start.
+NO_PROFILER = {"DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
 
 
 def _missing_extra(what: str) -> SweepError:
@@ -117,9 +120,11 @@ def read_cluster_config(path: str | Path, kind: str) -> ClusterConfig:
     if cache is not None and not isinstance(cache, str):
         raise _bad(p, "[cluster] numba_cache_dir must be a string (a directory)")
     kwargs.setdefault("processes", kwargs["cores"])  # one single-threaded worker per core
+    prologue = list(kwargs.get("job_script_prologue", []))
+    prologue += [f"export {k}={v}" for k, v in NO_PROFILER.items()]
     if cache:
-        prologue = list(kwargs.get("job_script_prologue", []))
-        kwargs["job_script_prologue"] = [*prologue, f"export NUMBA_CACHE_DIR={cache}"]
+        prologue.append(f"export NUMBA_CACHE_DIR={cache}")
+    kwargs["job_script_prologue"] = prologue
     return ClusterConfig(p, kwargs, max_jobs, cache)
 
 
@@ -209,17 +214,21 @@ def dask_backend(
         except ImportError:
             raise _missing_extra("--cluster local") from None
         env = {var: "1" for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+        env.update(NO_PROFILER)
         if cache:
             env["NUMBA_CACHE_DIR"] = cache
-        local = LocalCluster(
-            n_workers=n_workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            env=env,
-            silence_logs=logging.CRITICAL,  # teardown chatter of the workers
-        )
+        import dask
+
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            local = LocalCluster(
+                n_workers=n_workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                env=env,
+                silence_logs=logging.CRITICAL,  # teardown chatter of the workers
+            )
         client = _client(local, "--cluster local")
         desc = f"a local Dask cluster of {n_workers} workers"
         return DaskBackend(client, desc, local, cache)

@@ -8,5 +8,6 @@
 #SBATCH --mem=8G
 #SBATCH -t 01:00:00
 #SBATCH --qos=short
+export DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
 export NUMBA_CACHE_DIR=$HOME/.cache/sadsl-numba
 python3 -m distributed.cli.dask_worker tcp://SCHEDULER:8786 --name sadsl-worker --nthreads 1 --memory-limit 1.86GiB --nworkers 4 --nanny --death-timeout 60
