@@ -9,6 +9,14 @@ Configurations (every method, 5 seeds, the paper's budgets):
 * ``timeless-reject``: states (s, q), gamma = 1, failure potential Phi_rej
 * ``reject``:         the default, with failure potential Phi_rej
 * ``hausdorff``:      the default, with the Hausdorff region distance in Phi_sym (symbolic)
+* ``double``, ``visits``, ``stable``: the default with Double Q-learning, with
+                      alpha = n(x,a)^-0.8 and GLIE epsilon = 1/n(x), with both
+* ``paper``:          the paper's configuration (SEMANTICS.md 5.3): states (s, q), the
+                      time-out a truncation (bootstrapped), gamma = 0.99, Q0 = 0
+* ``paper-optimistic``: ``paper`` with Q0 = c max Phi (``q_init = "optimistic"``)
+* ``paper-double``:   ``paper-optimistic`` with Double Q-learning
+* ``paper-visits``:   ``paper-optimistic`` with alpha = n(x,a)^-0.8 and GLIE epsilon = 1/n(x)
+* ``paper-stable``:   ``paper-optimistic`` with Double Q-learning, visits and GLIE
 
 Run: python benchmarks/ablations.py [TASK ...] [--jobs N] [--configs a,b] [--methods m,n]
 (default: sequential branching; all configurations)
@@ -26,8 +34,13 @@ import sadsl
 from sadsl import load_task
 from sadsl.experiments.run import train
 from sadsl.rl import build_product
-from sadsl.rl.tasks import find_task
+from sadsl.rl.tasks import EpsilonSchedule, LearningRate, find_task
 
+_PAPER: dict[str, Any] = {"time_in_state": False, "timeout": "bootstrap", "discount": 0.99}
+_VISITS: dict[str, Any] = {
+    "learning_rate": LearningRate("visits", 1.0, 0.0, 0.8),
+    "epsilon": EpsilonSchedule(1.0, 0.0, 0.0, "glie", 1.0),
+}
 CONFIGS: dict[str, dict[str, Any]] = {
     "default": {},
     "timeless": {"time_in_state": False},
@@ -36,6 +49,14 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "timeless-reject": {"time_in_state": False, "failure_potential": "reject"},
     "reject": {"failure_potential": "reject"},
     "hausdorff": {"region_distance": "hausdorff"},
+    "double": {"learner": "double"},
+    "visits": dict(_VISITS),
+    "stable": {"learner": "double", **_VISITS},
+    "paper": dict(_PAPER),
+    "paper-optimistic": {**_PAPER, "q_init": "optimistic"},
+    "paper-double": {**_PAPER, "q_init": "optimistic", "learner": "double"},
+    "paper-visits": {**_PAPER, "q_init": "optimistic", **_VISITS},
+    "paper-stable": {**_PAPER, "q_init": "optimistic", "learner": "double", **_VISITS},
 }
 
 

@@ -354,4 +354,7 @@ def test_bench_measures_one_run_in_a_fresh_process() -> None:
     # the peak is read inside the child: far below what the kernel's ru_maxrss would say
     # for a child forked from this (large) test process
     assert 50 < r["runtime_mb"] <= r["peak_mb"] < 1000
-    assert 0 < r["train_seconds"] + r["exact_seconds"] + r["sampled_seconds"] <= r["cpu_seconds"]
+    # the run's own split is measured inside the child's wall time (CPU time may be less
+    # on a loaded machine)
+    split = r["train_seconds"] + r["exact_seconds"] + r["sampled_seconds"]
+    assert 0 < split <= r["wall_seconds"] and 0 < r["cpu_seconds"]

@@ -299,3 +299,88 @@ def test_taumdp_refuses_the_automaton_learner_options() -> None:
     with pytest.raises(NotApplicableError, match="T100") as info:
         train(dataclasses.replace(task, train=cfg), "taumdp", 0, episodes=5)
     assert 'learner = "double"' in str(info.value) and "glie" in str(info.value)
+
+
+# ---- configurations -----------------------------------------------------------------------
+
+
+def test_bundled_tasks_have_the_exact_and_the_paper_configuration() -> None:
+    for name in ("reach", "recurrence", "sequential", "branching"):
+        task = load_task(SPECS / f"{name}.toml")
+        assert [c.name for c in task.configurations] == ["exact", "paper"]
+        paper = task.configured("paper").train
+        assert (paper.time_in_state, paper.timeout, paper.discount) == (False, "bootstrap", 0.99)
+        assert paper.episodes == task.train.episodes and paper.seeds == task.train.seeds
+        assert task.configured("exact") is task
+
+
+def test_configuration_errors_point_at_their_table() -> None:
+    text = (SPECS / "reach.toml").read_text() + (
+        '\n[configurations.fast]\nepisodes = -3\nseeds = [1]\nlearner = "sarsa"\nbogus = 1\n'
+        "\n[configurations.exact]\ndiscount = 0.5\n"
+    )
+    with pytest.raises(TaskError) as info:
+        parse_task(text, "t.toml", base=SPECS)
+    shown = str(info.value)
+    lines = text.splitlines()
+    for key, code in (("episodes", "T004"), ("seeds", "T002"), ("learner", "T005"),
+                      ("bogus", "T002")):  # fmt: skip
+        line = next(i for i, x in enumerate(lines, 1) if x.startswith(f"{key} =") and i > 30)
+        assert f"t.toml:{line}:1: error: [configurations.fast] {key}" in shown, key
+        assert f"[{code}]" in shown
+    assert "repeats the name of the [train] configuration 'exact'" in shown
+    assert not [d for d in info.value.diagnostics if d.message.startswith("[train]")]
+
+
+def test_inherited_keys_are_reported_once() -> None:
+    text = (SPECS / "reach.toml").read_text().replace("episodes = 500", "episodes = 0")
+    with pytest.raises(TaskError) as info:
+        parse_task(text, "t.toml", base=SPECS)
+    assert len(info.value.diagnostics) == 1
+    assert "[train] episodes" in str(info.value)
+
+
+def test_unknown_configuration_is_a_task_error() -> None:
+    task = load_task(SPECS / "reach.toml")
+    with pytest.raises(TaskError, match="its configurations are exact, paper"):
+        task.configured("fast")
+
+
+def test_sweep_plans_every_configuration(tmp_path: Path) -> None:
+    from sadsl.experiments.sweep import plan_jobs
+
+    jobs, _ = plan_jobs(["reach"], methods=["symbolic"], seeds=[0], out_dir=tmp_path)
+    assert [(j.configuration, j.name) for j in jobs] == [
+        ("", "reach__symbolic__0"),
+        ("paper", "reach__symbolic__0__paper"),
+    ]
+    only, _ = plan_jobs(["reach"], configurations=["paper"], seeds=[0], out_dir=tmp_path)
+    assert {j.configuration for j in only} == {"paper"}
+    assert {j.method for j in only} == {"sparse", "symbolic", "lavaei"}  # no tau-MDP here
+
+
+def test_run_record_names_its_configuration() -> None:
+    task = load_task(SPECS / "reach.toml")
+    exact = train(task, "symbolic", 0, episodes=3)
+    paper = train(task.configured("paper"), "symbolic", 0, episodes=3)
+    assert exact.summary()["configuration"] == "exact"
+    assert paper.summary()["configuration"] == "paper"
+    assert paper.q is not None and exact.q is not None
+    assert paper.q.shape[0] * task.horizon == exact.q.shape[0]  # (s, q) against (t, s, q)
+    with pytest.raises(NotApplicableError, match='timeout = "bootstrap"'):
+        train(task.configured("paper"), "taumdp", 0, episodes=3)
+
+
+def test_optimistic_initial_values() -> None:
+    task = load_task(SPECS / "sequential.toml")
+    product = build_product(task)
+    cfg = dataclasses.replace(task.train, q_init="optimistic")
+    sym = reward_tables(product, "symbolic", cfg)
+    assert sym.initial_q("optimistic") == pytest.approx(sym.scale * sym.potential.max())
+    assert sym.initial_q("optimistic") > 0
+    assert reward_tables(product, "sparse", cfg).initial_q("optimistic") == 0.0
+    learner = make_learner(get_method("symbolic"), task, product, cfg, 5, "numba")
+    assert np.all(learner.learner.q_table() == sym.initial_q("optimistic"))  # type: ignore[attr-defined]
+    assert _parse('q_init = "optimistic"').train.q_init == "optimistic"
+    with pytest.raises(TaskError, match='must be a number or "optimistic"'):
+        _parse('q_init = "high"')

@@ -25,6 +25,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--methods", help="comma-separated subset of " + ",".join(method_names()))
     p.add_argument("--seeds", help="comma-separated seeds (default: each task's five seeds)")
     p.add_argument(
+        "--configurations",
+        metavar="NAMES",
+        help="comma-separated configurations to run (default: every configuration of each "
+        "task: its [train] table and each [configurations.NAME])",
+    )
+    p.add_argument(
         "--episodes-scale",
         type=float,
         default=1.0,
@@ -75,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("sadsl: --jobs must be at least 1")
     methods = _csv_list(args.methods, str) or None
     seeds = _csv_list(args.seeds, int) or None
+    configurations = _csv_list(args.configurations, str) or None
     if seeds is not None and any(s < 0 for s in seeds):
         raise UsageError("sadsl: seeds must be non-negative integers")
     out = args.out
@@ -86,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     if out is None:
         out = f"runs/experiment-{time.strftime('%Y%m%d-%H%M%S')}"
     # Resuming without a new plan continues exactly the sweep recorded in OUT/sweep.json.
-    fresh_plan = bool(args.tasks or methods or seeds or scale != 1.0)
+    fresh_plan = bool(args.tasks or methods or seeds or configurations or scale != 1.0)
     recorded = load_plan(out) if args.resume and not fresh_plan else None
     jobs = (
         recorded
@@ -95,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
             [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
             methods=methods,
             seeds=seeds,
+            configurations=configurations,
             episodes_scale=scale,
             engine=args.engine,
             out_dir=out,

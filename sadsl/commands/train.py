@@ -23,6 +23,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="the reward method (default: symbolic)",
     )
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--configuration",
+        metavar="NAME",
+        help="train under the task's configuration NAME (default: its [train] table)",
+    )
     p.add_argument("--episodes", type=int, help="override the task's episode budget")
     p.add_argument("--engine", choices=["numba", "python"], default="numba")
     p.add_argument(
@@ -47,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError("sadsl: --seed must be a non-negative integer")
     task = load_task(task_path(args.task))
+    base = task.train.name
+    if args.configuration is not None:
+        task = task.configured(args.configuration)
     episodes = args.episodes or task.train.episodes
     product = build_product(task)
     cfg = task.train
@@ -80,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
         )
     finally:
         progress.close()
-    out = write_run(record, Path(args.out) / run_dir_name(task.name, args.method, args.seed))
+    conf = "" if task.train.name == base else task.train.name
+    out = write_run(record, Path(args.out) / run_dir_name(task.name, args.method, args.seed, conf))
     s = record.summary()
     lines = [
         f"{task.name} / {args.method} / seed {args.seed}: final exact acceptance "

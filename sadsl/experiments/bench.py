@@ -46,11 +46,11 @@ def _steps_per_second(task: Task, engine: str, episodes: int, repeat: int) -> tu
     rewards = reward_tables(product, "symbolic", task.train)
     inputs = kernel_inputs(product, rewards, task.train, episodes)
     rand = np.random.default_rng(0).random((episodes, task.horizon, 3))
-    learner = make_engine(engine, inputs, task.train.q_init)
+    learner = make_engine(engine, inputs, rewards.initial_q(task.train.q_init))
     learner.train(rand[:2], 0)  # warm-up: numba compiles (or loads its cache) here
     best = 0.0
     for _ in range(repeat):
-        learner = make_engine(engine, inputs, task.train.q_init)
+        learner = make_engine(engine, inputs, rewards.initial_q(task.train.q_init))
         t0 = time.perf_counter()
         steps, _acc = learner.train(rand, 0)
         best = max(best, steps / (time.perf_counter() - t0))

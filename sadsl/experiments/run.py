@@ -75,6 +75,7 @@ class RunRecord:
     steps: int = 0
     accepted_training_episodes: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
+    configuration: str = "default"
 
     @property
     def eval_seconds(self) -> float:
@@ -98,6 +99,7 @@ class RunRecord:
         return {
             "task": self.task,
             "method": self.method,
+            "configuration": self.configuration,
             "seed": self.seed,
             "engine": self.engine,
             "episodes": self.episodes,
@@ -125,8 +127,10 @@ def checkpoints(episodes: int, every: int) -> list[int]:
     return points
 
 
-def run_dir_name(task: str, method: str, seed: int) -> str:
-    return f"{task}__{method}__{seed}"
+def run_dir_name(task: str, method: str, seed: int, configuration: str = "") -> str:
+    """``TASK__METHOD__SEED``, with ``__CONFIGURATION`` for a task's other configurations."""
+    name = f"{task}__{method}__{seed}"
+    return f"{name}__{configuration}" if configuration else name
 
 
 def train(
@@ -157,6 +161,7 @@ def train(
         n_episodes,
         learner.horizon,
         solve_product(product).p_star,
+        configuration=task.train.name,
     )
     curve: dict[str, list[float]] = {c: [] for c in CURVE_COLUMNS}
     done = steps = accepted = 0

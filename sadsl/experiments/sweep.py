@@ -23,6 +23,7 @@ from ..api import load_task
 from ..errors import NotApplicableError
 from ..rl.methods import get_method
 from ..rl.tasks import PAPER_TASKS, Task, TrainConfig, find_task
+from .run import run_dir_name
 from .work import RunWork, run_work
 
 __all__ = ["Job", "SweepResult", "load_plan", "plan_jobs", "plan_work", "run_sweep"]
@@ -41,10 +42,11 @@ class Job:
     episodes: int
     engine: str
     out_dir: str
+    configuration: str = ""  # "": the task's [train] configuration
 
     @property
     def name(self) -> str:
-        return f"{self.task}__{self.method}__{self.seed}"
+        return run_dir_name(self.task, self.method, self.seed, self.configuration)
 
     @property
     def run_dir(self) -> Path:
@@ -60,12 +62,10 @@ class Job:
             run = json.loads(path.read_text())
         except (OSError, json.JSONDecodeError):
             return False
-        return (run.get("task"), run.get("method"), run.get("seed"), run.get("episodes")) == (
-            self.task,
-            self.method,
-            self.seed,
-            self.episodes,
-        )
+        recorded = (run.get("task"), run.get("method"), run.get("seed"), run.get("episodes"))
+        if recorded != (self.task, self.method, self.seed, self.episodes):
+            return False
+        return not self.configuration or run.get("configuration") == self.configuration
 
 
 @dataclass
@@ -94,11 +94,14 @@ def plan_jobs(
     *,
     methods: Sequence[str] | None = None,
     seeds: Sequence[int] | None = None,
+    configurations: Sequence[str] | None = None,
     episodes_scale: float = 1.0,
     engine: str = "numba",
     out_dir: str | Path,
 ) -> tuple[list[Job], dict[str, Task]]:
-    """The runs of a sweep: every task x (requested and applicable) method x seed."""
+    """The runs of a sweep: every task x configuration (its ``[train]`` and each
+    ``[configurations.NAME]``, or the requested ones it has) x (requested and applicable)
+    method x seed."""
     jobs: list[Job] = []
     loaded: dict[str, Task] = {}
     for ref in tasks:
@@ -108,19 +111,38 @@ def plan_jobs(
         wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
         for method in wanted:
             get_method(method)  # an unknown name is a TaskError naming the methods
-            for seed in seeds if seeds is not None else task.train.seeds:
-                jobs.append(
-                    Job(
-                        _portable(path),
-                        task.name,
-                        method,
-                        int(seed),
-                        _scaled(task.train.episodes, episodes_scale),
-                        engine,
-                        str(out_dir),
+        for i, cfg in enumerate(task.configurations):
+            if configurations is not None and cfg.name not in configurations:
+                continue
+            for method in wanted:
+                if i and not _applies(method, task.configured(cfg.name)):
+                    continue  # e.g. the tau-MDP has no bootstrapped time-out
+                for seed in seeds if seeds is not None else task.train.seeds:
+                    jobs.append(
+                        Job(
+                            _portable(path),
+                            task.name,
+                            method,
+                            int(seed),
+                            _scaled(cfg.episodes, episodes_scale),
+                            engine,
+                            str(out_dir),
+                            cfg.name if i else "",
+                        )
                     )
-                )
     return jobs, loaded
+
+
+def _applies(method: str, task: Task) -> bool:
+    """Whether ``method`` runs under the task's configuration (its own check)."""
+    check = get_method(method).check
+    if check is None:
+        return True
+    try:
+        check(task)
+    except NotApplicableError:
+        return False
+    return True
 
 
 def plan_work(jobs: Sequence[Job]) -> dict[str, RunWork]:
@@ -128,14 +150,16 @@ def plan_work(jobs: Sequence[Job]) -> dict[str, RunWork]:
     and its product built once."""
     from ..rl.product import build_product
 
-    sizes: dict[str, tuple[TrainConfig, int, int]] = {}
+    sizes: dict[tuple[str, str], tuple[TrainConfig, int, int]] = {}
     out: dict[str, RunWork] = {}
     for job in jobs:
-        if job.task_path not in sizes:
+        key = (job.task_path, job.configuration)
+        if key not in sizes:
             task = load_task(job.task_path)
             product = build_product(task)
-            sizes[job.task_path] = (task.train, product.horizon, product.n_states)
-        cfg, horizon, states = sizes[job.task_path]
+            cfg = task.configured(job.configuration).train if job.configuration else task.train
+            sizes[key] = (cfg, product.horizon, product.n_states)
+        cfg, horizon, states = sizes[key]
         out[job.name] = run_work(
             episodes=job.episodes,
             every=cfg.eval_every,
@@ -176,6 +200,8 @@ def _run_job(job: Job) -> dict[str, Any]:
     from .run import train, write_run
 
     task = load_task(job.task_path)
+    if job.configuration:
+        task = task.configured(job.configuration)
 
     def report(done: int, total: int, exact: float) -> None:
         if _QUEUE is not None:

@@ -31,6 +31,17 @@ class RewardTables:
     scale: float
     discount: float
 
+    def initial_q(self, q_init: float | str) -> float:
+        """The initial Q-value: ``q_init``, or for ``"optimistic"`` ``c * max Phi`` over
+        the product's states (0 for the sparse reward).  By Wiewiora (2003), shaped
+        learning from ``Q0`` is unshaped learning from ``Q0 + c Phi_ng`` with
+        ``Phi_ng = -Phi``: ``Q0 = 0`` is pessimistic about every state with ``Phi > 0``,
+        ``c max Phi`` is not about any."""
+        if q_init == "optimistic":
+            pot = self.potential
+            return float(self.scale * pot.max()) if pot.size else 0.0
+        return float(q_init)
+
     def reward(self, x: int, x2: int, entered: bool, ended: bool) -> float:
         """The reward of the transition ``x -> x2`` (``entered``: into acceptance;
         ``ended``: the episode ends there otherwise)."""

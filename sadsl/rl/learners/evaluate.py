@@ -432,7 +432,8 @@ class Evaluator:
             *flags, *greedy, *sizes, *self._scratch, rows, acts
         )
         self.full += 1
-        self._value, self._read = float(value), (int(n_tied), int(n_other))
+        # a probability: the sum of a few million products may round past 1 by an ulp or so
+        self._value, self._read = min(float(value), 1.0), (int(n_tied), int(n_other))
         return self._value
 
     def sampled(self, u: NDArray[np.float64], ustart: Any) -> int:

@@ -17,11 +17,15 @@ __all__ = ["make_learner"]
 def make_learner(
     method: Method, task: Task, product: Product, train: TrainConfig, episodes: int, engine: str
 ) -> Learner:
-    """Check that ``method`` applies to ``task``, then build the learner of one run (with
-    ``time_in_state = "auto"`` resolved for the product, :meth:`Product.time_in_state`)."""
+    """Check that ``method`` applies to ``task``, then build the learner of one run (for
+    the automaton methods with ``time_in_state = "auto"`` resolved for the product,
+    :meth:`Product.time_in_state`; the tau-MDP's rewards read the clock, so there
+    ``"auto"`` keeps time in the state)."""
     if method.check is not None:
         method.check(task)
-    train = dataclasses.replace(train, time_in_state=product.time_in_state(train.time_in_state))
     if method.learner is not None:
+        if train.time_in_state == "auto":
+            train = dataclasses.replace(train, time_in_state=True)
         return method.learner(task, product, train, episodes, engine)
+    train = dataclasses.replace(train, time_in_state=product.time_in_state(train.time_in_state))
     return QLearner(product, reward_tables(product, method.name, train), train, episodes, engine)

@@ -328,7 +328,7 @@ class QLearner:
     ) -> None:
         tables = product_tables(product)
         self.inputs = kernel_inputs(product, rewards, train, episodes, tables)
-        self.learner = make_engine(engine, self.inputs, train.q_init)
+        self.learner = make_engine(engine, self.inputs, rewards.initial_q(train.q_init))
         self.engine = self.learner.name
         self.horizon = self.episode_steps = product.horizon
         self.step_uniforms = self.inputs.n_uniforms

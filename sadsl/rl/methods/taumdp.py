@@ -28,10 +28,13 @@ def learner(
 
 
 def check(task: Task) -> None:
-    """Raise NotApplicableError (T014) unless the objective is F[0,T] Phi / G[0,T] Phi."""
+    """Raise NotApplicableError unless the objective is F[0,T] Phi / G[0,T] Phi (T014)
+    and the protocol uses only the options its own Q-learning has (T100)."""
     from ...logic.tau import tau_shape
+    from ..learners.taumdp.learner import check_options
 
     tau_shape(task.spec, task.name)
+    check_options(task.name, task.train)
 
 
 METHOD = Method(

@@ -50,6 +50,11 @@ class TrainConfig:
       or ``"auto"``: on (s, q) where the automaton decides every run within the horizon
       (the time index then only multiplies the table), else on (t, s, q).
     * ``learner``: ``"q"`` (Q-learning) or ``"double"`` (Double Q-learning).
+    * ``q_init``: a number, or ``"optimistic"``: ``c * max Phi`` over the product's states
+      (shaped learning from it is sparse learning from ``c (max Phi - Phi) >= 0``, Wiewiora
+      2003, instead of the pessimistic ``-c Phi`` that ``q_init = 0`` amounts to).
+    * ``name``: the configuration's name (``[train] configuration``; the
+      ``[configurations.NAME]`` tables of a task file give the others).
     * ``failure_potential``: the potential of failed terminations (time-out, rejection):
       ``"zero"`` (SEMANTICS.md 5.3) or ``"reject"`` (Phi_rej).
     * ``timeout``: ``"terminal"`` (SEMANTICS.md 5.3: no bootstrapping at the time-out) or
@@ -66,7 +71,7 @@ class TrainConfig:
     epsilon: EpsilonSchedule = field(default_factory=EpsilonSchedule)
     discount: float = 1.0
     d_max: float = 50.0
-    q_init: float = 0.0
+    q_init: float | Literal["optimistic"] = 0.0
     reward_scale: float = 1.0
     kappa: float = 0.5
     beta: float = 50.0
@@ -76,3 +81,4 @@ class TrainConfig:
     timeout: Literal["terminal", "bootstrap"] = "terminal"
     methods: tuple[str, ...] = ("sparse", "symbolic", "lavaei")
     learner: Literal["q", "double"] = "q"
+    name: str = "default"

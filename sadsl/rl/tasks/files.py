@@ -22,7 +22,7 @@ from ..envs.base import is_int
 from ..envs.mdp import FiniteMDP
 from .located import Errors, Located, Override, SectionProblems
 from .task import Task, label_problems
-from .train_table import TRAIN_KEYS, load_train
+from .train_table import TRAIN_KEYS, load_configurations, load_train
 
 __all__ = ["Override", "SpecLoader", "parse_task", "read_task"]
 
@@ -33,7 +33,12 @@ _ENV_COMMON = frozenset({"type", "horizon"})
 
 def _schema() -> dict[str, frozenset[str]]:
     env_keys = frozenset().union(*(t.keys for t in env_types().values())) | _ENV_COMMON
-    return {"task": _TASK_KEYS, "env": env_keys, "train": TRAIN_KEYS}
+    return {
+        "task": _TASK_KEYS,
+        "env": env_keys,
+        "train": TRAIN_KEYS,
+        "configurations": frozenset(),  # tables of [train] keys: load_configurations
+    }
 
 
 def read_task(
@@ -95,6 +100,7 @@ def parse_task(
     mdp = _load_env(env_t, errs)
     horizon = _horizon(env_t, errs)
     train = load_train(train_t, errs)
+    variants = load_configurations(data.get("configurations"), train_t, train, errs)
     task = None
     if spec is not None and mdp is not None and horizon is not None and not errs.diags:
         task = Task(
@@ -109,6 +115,7 @@ def parse_task(
             spec_path,
             dict(env_t),
             overrides,
+            variants,
         )
         try:
             problems = label_problems(task.compiled, mdp)
@@ -158,12 +165,16 @@ def _unknown_keys(
                 section,
                 None,
                 "unknown section",
-                f"did you mean [{close[0]}]?" if close else "sections are [task], [env], [train]",
+                f"did you mean [{close[0]}]?"
+                if close
+                else "sections are [task], [env], [train], [configurations.NAME]",
             )
             continue
         if not isinstance(body, dict):
             errs.add("T004", section, None, "must be a table")
             continue
+        if section == "configurations":
+            continue  # each [configurations.NAME] is checked as [train] is
         known = schema[section]
         if section == "env" and isinstance(body.get("type", "gridworld"), str):
             kind = env_types().get(body.get("type", "gridworld"))

@@ -8,6 +8,7 @@ spec's domains (:func:`label_problems`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -48,6 +49,26 @@ class Task:
     spec_path: Path | None = None
     env: Mapping[str, Any] = field(default_factory=dict, repr=False)
     overrides: tuple[Any, ...] = ()
+    variants: tuple[TrainConfig, ...] = field(default=(), repr=False)
+
+    @property
+    def configurations(self) -> tuple[TrainConfig, ...]:
+        """The protocols the task is run under: ``train`` (the ``[train]`` table) first,
+        then each ``[configurations.NAME]`` table (docs/tasks.md, "Configurations")."""
+        rest = tuple(c for c in self.variants if c.name != self.train.name)
+        return (self.train, *rest)
+
+    def configured(self, name: str) -> Task:
+        """The task under its configuration ``name`` (its ``train`` replaced)."""
+        for cfg in self.configurations:
+            if cfg.name == name:
+                return self if cfg is self.train else dataclasses.replace(self, train=cfg)
+        known = ", ".join(c.name for c in self.configurations)
+        raise TaskError.single(
+            "T005",
+            f"task {self.name!r} has no configuration {name!r}",
+            hint=f"its configurations are {known}",
+        )
 
     @cached_property
     def compiled(self) -> CompiledSpec:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -11,7 +13,7 @@ from ..methods import method_names
 from .config import EpsilonSchedule, LearningRate, TrainConfig
 from .located import Errors
 
-__all__ = ["TRAIN_KEYS", "load_train"]
+__all__ = ["CONFIGURATION_KEYS", "TRAIN_KEYS", "load_configurations", "load_train"]
 
 TRAIN_KEYS = frozenset(
     {
@@ -33,8 +35,14 @@ TRAIN_KEYS = frozenset(
         "timeout",
         "methods",
         "learner",
+        "configuration",
     }
 )
+
+#: Keys a ``[configurations.NAME]`` table may change (everything but the seeds, the
+#: methods and the name: a configuration is compared with the others on the same runs).
+CONFIGURATION_KEYS = TRAIN_KEYS - {"seeds", "methods", "configuration"}
+_NAME = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
@@ -80,7 +88,26 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
     positive_int("eval_rollouts")
     number("discount", 0.0, 1.0)
     number("d_max", 0.0)
-    number("q_init")
+    if t.get("q_init") == "optimistic":
+        vals["q_init"] = "optimistic"
+    elif "q_init" in t and not is_num(t["q_init"]):
+        errs.add(
+            "T004", "train", "q_init", f'must be a number or "optimistic", got {t["q_init"]!r}'
+        )
+    else:
+        number("q_init")
+    if "configuration" in t:
+        c = t["configuration"]
+        if isinstance(c, str) and _NAME.fullmatch(c):
+            vals["name"] = c
+        else:
+            errs.add(
+                "T004",
+                "train",
+                "configuration",
+                f"must be a name of letters, digits, '_', '-', got {c!r}",
+                "the name becomes part of file names under runs/",
+            )
     number("reward_scale", 0.0)
     number("kappa", 0.0)
     number("beta", 0.0)
@@ -242,3 +269,70 @@ def _epsilon(e: Any, default: EpsilonSchedule, errs: Errors) -> EpsilonSchedule 
         '[0, 1]) or { schedule = "glie", c = 1.0 }',
     )
     return None
+
+
+class _Renamed(Errors):
+    """The problems of a ``[configurations.NAME]`` table: those of its own keys, located
+    in it (the keys it inherits from ``[train]`` were reported there)."""
+
+    def __init__(self, errs: Errors, section: str, own: Mapping[str, Any]) -> None:
+        self.errs, self.section, self.own = errs, section, own
+        self.diags = errs.diags
+
+    def add(
+        self, code: str, section: str | None, key: str | None, msg: str, hint: str | None = None
+    ) -> None:
+        if key is None or key in self.own:
+            self.errs.add(code, self.section, key, msg, hint)
+
+
+def load_configurations(
+    configs: Any, train_t: Mapping[str, Any], base: TrainConfig, errs: Errors
+) -> tuple[TrainConfig, ...]:
+    """The ``[configurations.NAME]`` tables: each is ``[train]`` with its keys changed,
+    validated as ``[train]`` is; the base configuration comes first."""
+    if configs is None:
+        return (base,)
+    if not isinstance(configs, dict):
+        errs.add("T004", "configurations", None, "must be tables [configurations.NAME]")
+        return (base,)
+    out = [base]
+    for name, table in configs.items():
+        section = f"configurations.{name}"
+        if not _NAME.fullmatch(name):
+            errs.add(
+                "T004",
+                section,
+                None,
+                f"a configuration is named by letters, digits, '_', '-', got {name!r}",
+            )
+            continue
+        if name == base.name:
+            errs.add(
+                "T005",
+                section,
+                None,
+                f"repeats the name of the [train] configuration {base.name!r}",
+                'name the [train] table\'s configuration with configuration = "..."',
+            )
+            continue
+        if not isinstance(table, dict):
+            errs.add("T004", section, None, "must be a table of [train] keys")
+            continue
+        before = len(errs.diags)
+        for key in table:
+            if key not in CONFIGURATION_KEYS:
+                hint = (
+                    "a configuration shares the seeds, the methods and the runs of [train]"
+                    if key in TRAIN_KEYS
+                    else "known keys: " + ", ".join(sorted(CONFIGURATION_KEYS))
+                )
+                errs.add("T002", section, key, "unknown key" if key not in TRAIN_KEYS
+                         else "cannot be set per configuration", hint)  # fmt: skip
+        merged = {k: v for k, v in train_t.items() if k != "configuration"} | {
+            k: v for k, v in table.items() if k in CONFIGURATION_KEYS
+        }
+        cfg = load_train(merged, _Renamed(errs, section, table))
+        if len(errs.diags) == before:
+            out.append(dataclasses.replace(cfg, name=name))
+    return tuple(out)

@@ -20,7 +20,7 @@ from ...tasks import Task, TrainConfig
 from .evaluate import QTable, exact_acceptance, sampled_acceptance
 from .histories import CLIP, STATE_LIMIT, TauMDP, build_taumdp, reachable_histories, unique
 
-__all__ = ["HistoryQLearning", "TauLearner"]
+__all__ = ["HistoryQLearning", "TauLearner", "check_options"]
 
 
 class HistoryQLearning:
@@ -52,7 +52,7 @@ class HistoryQLearning:
     ) -> tuple[int, int]:
         """Train ``len(rand)`` episodes (three uniforms per step); (steps, accepted episodes)."""
         m, cfg, Q, succ, cum, delta = self.mdp, self.cfg, self.q, self.succ, self.cum, self.delta
-        q_init, gamma, tis = cfg.q_init, cfg.discount, cfg.time_in_state
+        q_init, gamma, tis = float(cfg.q_init), cfg.discount, cfg.time_in_state
         e0, e1, es = cfg.epsilon.start, cfg.epsilon.end, self.eps_steps
         lr_inv, lr_val, lr_floor = (
             cfg.learning_rate.kind == "inverse",
@@ -109,6 +109,35 @@ class HistoryQLearning:
         return step - step0, accepted
 
 
+def check_options(name: str, train: TrainConfig) -> None:
+    """Raise NotApplicableError (T100) for the learner options the tau-MDP's own
+    Q-learning does not have (it would otherwise ignore them)."""
+    unsupported = [
+        what
+        for what, used in (
+            ('learner = "double"', train.learner != "q"),
+            ('learning_rate = { schedule = "visits" }', train.learning_rate.kind == "visits"),
+            ('epsilon = { schedule = "glie" }', train.epsilon.kind == "glie"),
+            ('q_init = "optimistic"', train.q_init == "optimistic"),
+            ('timeout = "bootstrap"', train.timeout == "bootstrap"),
+        )
+        if used
+    ]
+    if unsupported:
+        raise NotApplicableError(
+            [
+                Diagnostic(
+                    "error",
+                    "T100",
+                    f"the tau-MDP learner of task '{name}' has no " + ", no ".join(unsupported),
+                    None,
+                    "these options are for the automaton methods (sparse, symbolic, "
+                    "lavaei); run the tau-MDP with plain Q-learning",
+                )
+            ]
+        )
+
+
 class TauLearner:
     """The :class:`~sadsl.rl.learners.base.Learner` of the tau-MDP method."""
 
@@ -123,29 +152,7 @@ class TauLearner:
         engine: str = "python",
         max_states: int | None = None,
     ) -> None:
-        unsupported = [
-            what
-            for what, used in (
-                ('learner = "double"', train.learner != "q"),
-                ('learning_rate = { schedule = "visits" }', train.learning_rate.kind == "visits"),
-                ('epsilon = { schedule = "glie" }', train.epsilon.kind == "glie"),
-            )
-            if used
-        ]
-        if unsupported:
-            raise NotApplicableError(
-                [
-                    Diagnostic(
-                        "error",
-                        "T100",
-                        f"the tau-MDP learner of task '{task.name}' has no "
-                        + ", no ".join(unsupported),
-                        None,
-                        "these options are for the automaton methods (sparse, symbolic, "
-                        "lavaei); run the tau-MDP with plain Q-learning",
-                    )
-                ]
-            )
+        check_options(task.name, train)
         self.mdp = build_taumdp(task, product)
         t0 = time.perf_counter()
         limit = STATE_LIMIT if max_states is None else max_states
@@ -163,7 +170,7 @@ class TauLearner:
         self.step_uniforms = 3
         self.horizon = self.mdp.horizon
         self.start_uniforms = len(product.starts) > 1
-        self.time_in_state = product.time_in_state(train.time_in_state)
+        self.time_in_state = bool(train.time_in_state)  # "auto" resolved by make_learner
         self._pool: NDArray[np.float64] = np.zeros(0)
 
     def train(

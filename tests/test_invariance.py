@@ -1,0 +1,164 @@
+"""Policy invariance, checked exactly (issue 14): for every task, automaton method and
+configuration, solve the *shaped* problem the learner faces by dynamic programming over
+the learner's own state space and tables, and evaluate the acceptance probability of its
+greedy policies on the model.
+
+* The exact configuration ((t, s, q), gamma = 1, a time-out with potential 0; also with
+  the failure potential Phi_rej and with termination on rejection) is invariant
+  (SEMANTICS.md 5.3): **every** greedy policy of the shaped optimum attains p*; both
+  the first and the last maximiser of every row are checked.
+* The paper's configuration ((s, q), the time-out bootstrapped, gamma < 1) optimises the
+  discounted return of an infinite-horizon (s, q) MDP; Ng et al.'s invariance makes its
+  optimum the one of the unshaped discounted problem, which maximises E[gamma^T_accept],
+  not Pr(accept within N).  Its greedy policy need not attain p*: the test checks that
+  the shaped optimum is the sparse one (same greedy acceptance) and records the gap to
+  p* per task (docs/experiments.md, "Invariance").
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from sadsl import load_task
+from sadsl.rl import build_product, solve_product
+from sadsl.rl.learners.qlearning import KernelInputs, kernel_inputs
+from sadsl.rl.rewards import reward_tables
+
+SPECS = Path(__file__).resolve().parents[1] / "specs"
+TASKS = ["reach", "recurrence", "sequential", "branching"]
+METHODS = ["sparse", "symbolic", "lavaei"]
+EXACT = {
+    "exact": {},
+    "exact-reject-potential": {"failure_potential": "reject"},
+    "exact-terminate-on-reject": {"terminate_on_reject": True, "failure_potential": "reject"},
+}
+PAPER = {"time_in_state": False, "timeout": "bootstrap", "discount": 0.99}
+
+
+def _setup(name: str, method: str, changes: dict[str, Any]) -> tuple[Any, KernelInputs, float]:
+    task = load_task(SPECS / f"{name}.toml")
+    cfg = dataclasses.replace(task.train, **changes)
+    product = build_product(task)
+    k = kernel_inputs(product, reward_tables(product, method, cfg), cfg, cfg.episodes)
+    return product, k, solve_product(product).p_star
+
+
+def _outcomes(k: KernelInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Successors, probabilities and end codes per (x, a, k)."""
+    t = k.tables
+    shape = (t.n_states, t.n_actions, t.n_outcomes)
+    ns = t.next_state.reshape(shape)
+    cum = t.cum.reshape(shape)
+    probs = np.diff(cum, axis=2, prepend=0.0)
+    return ns, probs, k.end[ns]
+
+
+def _rewards(k: KernelInputs, ns: np.ndarray, end: np.ndarray, timeout: bool) -> np.ndarray:
+    """The learner's reward of every (x, a, k) (the kernel's targets without the
+    bootstrap term): acceptance, another termination, the time-out, or a live step."""
+    pot = k.potential[:, None, None]
+    live = k.scale * (pot - k.gamma * k.potential[ns])
+    acc = k.d_max + k.scale * (pot - k.gamma * k.accept_potential)
+    fail = k.scale * (pot - k.gamma * k.fail_potential) + 0 * live
+    r = np.where(end == 1, acc, np.where(end == 2, fail, live))
+    if timeout:
+        r = np.where(end == 0, fail, r)
+    return r
+
+
+def _acceptance(k: KernelInputs, policy: Any) -> float:
+    """Pr(accept within the horizon) of ``policy(t)`` -> actions per state."""
+    ns, probs, end = _outcomes(k)
+    t = k.tables
+    rows = np.arange(t.n_states)
+    v = np.zeros(t.n_states)
+    for h in reversed(range(t.horizon)):
+        a = policy(h)
+        nxt = np.where(end[rows, a] == 1, 1.0, np.where(end[rows, a] == 2, 0.0, v[ns[rows, a]]))
+        v = (probs[rows, a] * nxt).sum(axis=1)
+    return float(t.start_probs @ v[t.starts])
+
+
+def _maximisers(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first and the last action of each row within 1e-9 of its maximum."""
+    near = q >= q.max(axis=1, keepdims=True) - 1e-9
+    first = near.argmax(axis=1)
+    last = q.shape[1] - 1 - near[:, ::-1].argmax(axis=1)
+    return first, last
+
+
+def shaped_exact_policies(k: KernelInputs) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Backward induction on (t, x) with the shaped rewards, gamma and terminal rules of
+    the learner; the first and the last greedy action per (t, x)."""
+    ns, probs, end = _outcomes(k)
+    t = k.tables
+    v = np.zeros(t.n_states)
+    firsts: list[np.ndarray] = []
+    lasts: list[np.ndarray] = []
+    for h in reversed(range(t.horizon)):
+        r = _rewards(k, ns, end, timeout=h == t.horizon - 1)
+        cont = (end == 0) & (h < t.horizon - 1)
+        q = (probs * (r + np.where(cont, k.gamma * v[ns], 0.0))).sum(axis=2)
+        f, la = _maximisers(q)
+        firsts.append(f)
+        lasts.append(la)
+        v = q.max(axis=1)
+    return firsts[::-1], lasts[::-1]
+
+
+def shaped_discounted_policy(k: KernelInputs) -> tuple[np.ndarray, np.ndarray]:
+    """Value iteration for the (s, q) MDP without a time limit (the time-out is a
+    truncation), to 1e-12; the greedy policy and the optimal values."""
+    ns, probs, end = _outcomes(k)
+    r = _rewards(k, ns, end, timeout=False)
+    cont = end == 0
+    v = np.zeros(k.tables.n_states)
+    for _ in range(100_000):
+        q = (probs * (r + np.where(cont, k.gamma * v[ns], 0.0))).sum(axis=2)
+        v2 = q.max(axis=1)
+        if np.max(np.abs(v2 - v)) < 1e-12:
+            break
+        v = v2
+    return q.argmax(axis=1), q.max(axis=1)
+
+
+@pytest.mark.parametrize("config", sorted(EXACT))
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", TASKS)
+def test_exact_configuration_is_invariant(name: str, method: str, config: str) -> None:
+    _product, k, p_star = _setup(name, method, EXACT[config])
+    assert k.time_in_state and k.gamma == 1.0 and not k.bootstrap_timeout
+    firsts, lasts = shaped_exact_policies(k)
+    for chosen in (firsts, lasts):
+        assert _acceptance(k, lambda h, c=chosen: c[h]) == pytest.approx(p_star, abs=1e-9)
+
+
+def test_a_shaping_that_breaks_the_condition_is_caught() -> None:
+    """The check can fail: a failure potential with ``d_max + c_acc - c_fail < 0``
+    (SEMANTICS.md 5.3: -100 makes a time-out worth more than acceptance) gives a shaped
+    optimum that avoids acceptance."""
+    _product, k, p_star = _setup("sequential", "symbolic", {})
+    broken = dataclasses.replace(k, fail_potential=-100.0)
+    firsts, _lasts = shaped_exact_policies(broken)
+    assert p_star == pytest.approx(1.0)
+    assert _acceptance(broken, lambda h: firsts[h]) < 0.5
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", TASKS)
+def test_paper_configuration_keeps_the_sparse_optimum(name: str, method: str) -> None:
+    _product, k, p_star = _setup(name, method, PAPER)
+    assert not k.time_in_state and k.bootstrap_timeout and k.gamma == 0.99
+    policy, _v = shaped_discounted_policy(k)
+    got = _acceptance(k, lambda h: policy)
+    _p, sparse, _ = _setup(name, "sparse", PAPER)
+    sparse_policy, _ = shaped_discounted_policy(sparse)
+    want = _acceptance(sparse, lambda h: sparse_policy)
+    assert got == pytest.approx(want, abs=1e-9)
+    assert got <= p_star + 1e-12
+    print(f"{name} {method}: paper-configuration optimum {got:.9f}, p* {p_star:.9f}")
