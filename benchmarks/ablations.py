@@ -1,6 +1,6 @@
 """Ablations of the learning setup on the paper's tasks; prints a markdown table.
 
-Configurations (every method, 5 seeds, the paper's budgets):
+Configurations (every method, the first 5 seeds, the paper's budgets):
 
 * ``default``:        states (t, s, q), gamma = 1, time-out potential 0 (sadsl's default)
 * ``timeless``:       states (s, q), gamma = 1, time-out potential 0 (SEMANTICS.md 5.3)
@@ -98,7 +98,7 @@ def main() -> None:
         methods = ["symbolic"] if config == "hausdorff" else ["symbolic", "sparse", "lavaei"]
         methods = [m for m in methods if only is None or m in only]
         for task in tasks:
-            seeds = load_task(find_task(task)).train.seeds
+            seeds = load_task(find_task(task)).train.seeds[:5]  # the first 5
             work += [(config, task, m, s) for m in methods for s in seeds]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         results = list(pool.map(run_one, work))

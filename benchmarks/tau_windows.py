@@ -4,7 +4,7 @@
 to be in A and B at once, and ``sadsl check`` rejects it: E403), print per k:
 tau = k + 1, the (history, t) states the tau-MDP learns on, the distinct histories, p*,
 and the final exact acceptance of the tau-MDP and of the symbolic method (mean and range
-over the task's seeds, the task's budget).
+over the task's first 5 seeds, the task's budget).
 
 Run: python benchmarks/tau_windows.py [--ks 1,2,3,4,5] [--jobs N] [--episodes N]
 """
@@ -71,7 +71,7 @@ def main() -> None:
     jobs = int(option("--jobs", "2") or 2)
     budget = option("--episodes", None)
     episodes = int(budget) if budget is not None else None
-    seeds = load_task("recurrence").train.seeds
+    seeds = load_task("recurrence").train.seeds[:5]  # the first 5
     work = [(k, m, s, episodes) for k in ks for m in ("taumdp", "symbolic") for s in seeds]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         results = list(pool.map(run_one, work))

@@ -36,7 +36,9 @@ def quick_sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_quick_mode_writes_every_output(quick_sweep: Path) -> None:
     out = quick_sweep
-    jobs, _ = plan_jobs(TASKS, episodes_scale=0.1, out_dir=out)
+    jobs, _ = plan_jobs(TASKS, episodes_scale=0.1, max_seeds=5, out_dir=out)
+    assert {j.configuration for j in jobs} == {"", "paper"}
+    assert len({j.seed for j in jobs}) == 5
     assert {j.task for j in jobs} == set(TASKS)
     for job in jobs:
         run_dir = out / "runs" / job.name
@@ -158,6 +160,8 @@ def test_ctrl_c_keeps_finished_runs_and_resume_completes(tmp_path: Path) -> None
         "sparse,symbolic,lavaei",
         "--configurations",
         "exact",
+        "--seeds",
+        "0,100,200,300,400",
         "--jobs",
         "1",
         "--no-plots",

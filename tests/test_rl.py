@@ -445,10 +445,10 @@ def test_failure_potential_option() -> None:
 
 
 def test_symbolic_learns_the_sequential_task_for_every_seed() -> None:
-    """Issue acceptance: exact acceptance >= 0.95 within the paper's budget, all 5 seeds."""
+    """Issue acceptance: exact acceptance >= 0.95 within the paper's budget, the first 5 seeds."""
     task = load_task(SPECS / "sequential.toml")
     task = dataclasses.replace(task, train=dataclasses.replace(task.train, eval_every=1000))
-    for seed in task.train.seeds:
+    for seed in task.train.seeds[:5]:
         r = train(task, "symbolic", seed)
         assert max(r.curve["exact_acceptance"]) >= 0.95, seed
         assert r.final_exact >= 0.95, seed

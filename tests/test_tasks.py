@@ -41,7 +41,7 @@ def errors_of(text: str) -> list[tuple[str, str]]:
 def test_paper_tasks_load(name: str) -> None:
     task = load_task(SPECS / f"{name}.toml")
     assert task.name == name
-    assert task.train.seeds == (0, 100, 200, 300, 400)
+    assert task.train.seeds == tuple(range(0, 3000, 100))  # 30 seeds
     assert task.train.time_in_state
     build_product(task)
 

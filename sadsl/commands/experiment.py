@@ -9,7 +9,9 @@ from pathlib import Path
 
 from .common import EXIT_OK, UsageError, err, task_path
 
-__all__ = ["add_parser", "run"]
+__all__ = ["QUICK_SEEDS", "add_parser", "run"]
+
+QUICK_SEEDS = 5  # --quick runs each task's first seeds only
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -23,7 +25,10 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     from ..rl.methods import method_names
 
     p.add_argument("--methods", help="comma-separated subset of " + ",".join(method_names()))
-    p.add_argument("--seeds", help="comma-separated seeds (default: each task's five seeds)")
+    p.add_argument(
+        "--seeds",
+        help="comma-separated seeds (default: each task's seeds, 30 for the bundled tasks)",
+    )
     p.add_argument(
         "--configurations",
         metavar="NAMES",
@@ -37,7 +42,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="F",
         help="scale every episode budget by F (default 1.0)",
     )
-    p.add_argument("--quick", action="store_true", help="smoke test: --episodes-scale 0.1")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke test: --episodes-scale 0.1 and each task's first 5 seeds",
+    )
     p.add_argument("--out", metavar="DIR", help="output directory (default runs/experiment-TIME)")
     p.add_argument(
         "--jobs",
@@ -103,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
             methods=methods,
             seeds=seeds,
             configurations=configurations,
+            max_seeds=QUICK_SEEDS if args.quick else None,
             episodes_scale=scale,
             engine=args.engine,
             out_dir=out,

@@ -95,13 +95,14 @@ def plan_jobs(
     methods: Sequence[str] | None = None,
     seeds: Sequence[int] | None = None,
     configurations: Sequence[str] | None = None,
+    max_seeds: int | None = None,
     episodes_scale: float = 1.0,
     engine: str = "numba",
     out_dir: str | Path,
 ) -> tuple[list[Job], dict[str, Task]]:
     """The runs of a sweep: every task x configuration (its ``[train]`` and each
     ``[configurations.NAME]``, or the requested ones it has) x (requested and applicable)
-    method x seed."""
+    method x seed (each task's first ``max_seeds`` seeds, when given)."""
     jobs: list[Job] = []
     loaded: dict[str, Task] = {}
     for ref in tasks:
@@ -117,7 +118,8 @@ def plan_jobs(
             for method in wanted:
                 if i and not _applies(method, task.configured(cfg.name)):
                     continue  # e.g. the tau-MDP has no bootstrapped time-out
-                for seed in seeds if seeds is not None else task.train.seeds:
+                chosen = seeds if seeds is not None else task.train.seeds[:max_seeds]
+                for seed in chosen:
                     jobs.append(
                         Job(
                             _portable(path),
