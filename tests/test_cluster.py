@@ -23,6 +23,7 @@ pytest.importorskip("dask_jobqueue")
 ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = ROOT / "tests" / "golden" / "cluster"
 TINY = ["--methods", "sparse,symbolic", "--seeds", "0,100", "--episodes-scale", "0.02"]
+TINY += ["--configurations", "exact"]
 LOOPBACK = ["--host", "127.0.0.1", "--no-dashboard"]
 
 
@@ -113,7 +114,7 @@ def test_a_worker_killed_mid_sweep(
     address, workers = scheduler
     jobs = plan_jobs(
         ["reach", "recurrence"], methods=["sparse", "symbolic"], seeds=[0, 100],
-        episodes_scale=0.02, out_dir=tmp_path,
+        episodes_scale=0.02, configurations=["exact"], out_dir=tmp_path,
     )[0]  # fmt: skip
     victim = workers[1]
     finished: list[str] = []
@@ -142,6 +143,7 @@ def test_ctrl_c_then_resume_on_a_local_cluster(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "sadsl", "experiment", "reach", "--episodes-scale", "0.2"]
     cmd += ["--methods", "sparse,symbolic", "--cluster", "local", "--jobs", "2", "--no-plots"]
+    cmd += ["--seeds", "0,100,200,300,400", "--configurations", "exact"]
     proc = subprocess.Popen(
         [*cmd, "--out", str(out)], cwd=ROOT, stderr=subprocess.PIPE, start_new_session=True
     )

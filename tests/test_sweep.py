@@ -32,12 +32,13 @@ from sadsl.experiments.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--methods", "sparse,symbolic", "--seeds", "0,100", "--episodes-scale", "0.02"]
+TINY += ["--configurations", "exact"]
 
 
 def _tiny(out: Path, tasks: tuple[str, ...] = ("reach",)) -> list[Job]:
     return plan_jobs(
         list(tasks), methods=["sparse", "symbolic"], seeds=[0, 100], episodes_scale=0.02,
-        out_dir=out,
+        configurations=["exact"], out_dir=out,
     )[0]  # fmt: skip
 
 
@@ -199,7 +200,9 @@ def test_a_new_sweep_refuses_a_used_folder(reference: Path, tmp_path: Path) -> N
     again = run_sweep(_tiny(out), backend=_threads())  # the same plan: started over
     assert not again.skipped and _curves(out) == _curves(reference)
     (out / "sweep.json").unlink()
-    other = plan_jobs(["recurrence"], seeds=[0], episodes_scale=0.01, out_dir=out)[0]
+    other = plan_jobs(
+        ["recurrence"], seeds=[0], episodes_scale=0.01, configurations=["exact"], out_dir=out
+    )[0]
     with pytest.raises(SweepError, match=r"holds 4 run\(s\) that are not part of this sweep"):
         run_sweep(other, backend=_threads())
 
@@ -330,6 +333,7 @@ def test_ctrl_c_writes_no_half_runs(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "sadsl", "experiment", "reach", "--episodes-scale", "0.2"]
     cmd += ["--methods", "sparse,symbolic", "--jobs", "2", "--no-plots", "--out", str(out)]
+    cmd += ["--seeds", "0,100,200,300,400", "--configurations", "exact"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not list(out.glob("runs/*/run.json")):

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import ArgumentValueError, SweepError
+from ..errors import ArgumentValueError, NotApplicableError, SweepError
 from ..rl.methods import get_method
 from ..rl.tasks import PAPER_TASKS, Task, find_task
 from ..support.outputs import atomic_write_text
@@ -44,7 +44,8 @@ FINGERPRINT_PARTS = {
     "tables": "the compiled and MDP tables",
     "train": "the training configuration",
 }
-# Keys of [train] that choose the runs of a plan rather than determine one run.
+# Keys of [train] that choose the runs of a plan rather than determine one run (a run's
+# episodes are part of its own fingerprint).
 _PLAN_KEYS = ("episodes", "seeds", "methods")
 
 
@@ -59,18 +60,21 @@ class Job:
     episodes: int
     engine: str
     out_dir: str
+    configuration: str = ""  # "": the task's [train] configuration
 
     @property
     def name(self) -> str:
-        return f"{self.task}__{self.method}__{self.seed}"
+        from .run import run_dir_name
+
+        return run_dir_name(self.task, self.method, self.seed, self.configuration)
 
     @property
     def run_dir(self) -> Path:
         return Path(self.out_dir) / "runs" / self.name
 
-    def key(self) -> tuple[str, str, int, int, str]:
+    def key(self) -> tuple[str, str, int, int, str, str]:
         """What identifies the run within a plan (the out folder aside)."""
-        return (self.task, self.method, self.seed, self.episodes, self.engine)
+        return (self.task, self.method, self.seed, self.episodes, self.engine, self.configuration)
 
 
 def _sha(data: bytes) -> str:
@@ -96,7 +100,10 @@ def task_fingerprint(task: Task) -> dict[str, str]:
         h.update(table.tobytes())
     shape = (mdp.label_names, mdp.label_kinds, mdp.action_names, task.horizon)
     h.update(repr((shape, task.metric, task.region_distance)).encode())
-    train = {k: v for k, v in dataclasses.asdict(task.train).items() if k not in _PLAN_KEYS}
+    train = [
+        {k: v for k, v in dataclasses.asdict(cfg).items() if k not in _PLAN_KEYS}
+        for cfg in task.configurations
+    ]
     return {
         "task_file": _file_sha(task.path),
         "spec": _file_sha(task.spec_path),
@@ -145,11 +152,15 @@ def plan_jobs(
     *,
     methods: Sequence[str] | None = None,
     seeds: Sequence[int] | None = None,
+    configurations: Sequence[str] | None = None,
+    max_seeds: int | None = None,
     episodes_scale: float = 1.0,
     engine: str = "numba",
     out_dir: str | Path,
 ) -> tuple[list[Job], dict[str, Task]]:
-    """The runs of a sweep: every task x (requested and applicable) method x seed."""
+    """The runs of a sweep: every task x configuration (its ``[train]`` and each
+    ``[configurations.NAME]``, or the requested ones it has) x (requested and applicable)
+    method x seed (each task's first ``max_seeds`` seeds, when given)."""
     from ..api import load_task
 
     scale = check_scale(episodes_scale)
@@ -162,19 +173,39 @@ def plan_jobs(
         wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
         for method in wanted:
             get_method(method)  # an unknown name is a TaskError naming the methods
-            for seed in seeds if seeds is not None else task.train.seeds:
-                jobs.append(
-                    Job(
-                        _portable(path),
-                        task.name,
-                        method,
-                        int(seed),
-                        _scaled(task.train.episodes, scale),
-                        engine,
-                        str(out_dir),
+        for i, cfg in enumerate(task.configurations):
+            if configurations is not None and cfg.name not in configurations:
+                continue
+            for method in wanted:
+                if i and not _applies(method, task.configured(cfg.name)):
+                    continue  # e.g. the tau-MDP has no bootstrapped time-out
+                chosen = seeds if seeds is not None else task.train.seeds[:max_seeds]
+                for seed in chosen:
+                    jobs.append(
+                        Job(
+                            _portable(path),
+                            task.name,
+                            method,
+                            int(seed),
+                            _scaled(cfg.episodes, scale),
+                            engine,
+                            str(out_dir),
+                            cfg.name if i else "",
+                        )
                     )
-                )
     return jobs, loaded
+
+
+def _applies(method: str, task: Task) -> bool:
+    """Whether ``method`` runs under the task's configuration (its own check)."""
+    check = get_method(method).check
+    if check is None:
+        return True
+    try:
+        check(task)
+    except NotApplicableError:
+        return False
+    return True
 
 
 @dataclass
@@ -235,9 +266,14 @@ def read_plan(out_dir: str | Path) -> Plan:
         fields = {f.name for f in dataclasses.fields(Job)} - {"out_dir"}
         jobs = []
         for r in data["runs"]:
-            if not isinstance(r, dict) or set(r) - {"out_dir"} != fields:
+            if not isinstance(r, dict) or set(r) - {"out_dir", "configuration"} != fields - {
+                "configuration"
+            }:
                 raise TypeError(r)
-            if not all(isinstance(r[k], str) for k in ("task_path", "task", "method", "engine")):
+            strings = ("task_path", "task", "method", "engine")
+            if not all(isinstance(r[k], str) for k in strings) or not isinstance(
+                r.get("configuration", ""), str
+            ):
                 raise TypeError(r)
             if not all(type(r[k]) is int and r[k] >= 0 for k in ("seed", "episodes")):
                 raise TypeError(r)

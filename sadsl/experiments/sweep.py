@@ -52,14 +52,19 @@ def plan_work(jobs: Sequence[Job], tasks: Mapping[str, Task] | None = None) -> d
     from ..api import load_task
     from ..rl.product import build_product
 
-    sizes: dict[str, tuple[TrainConfig, int, int]] = {}
+    sizes: dict[tuple[str, str], tuple[TrainConfig, int, int]] = {}
+    products: dict[str, tuple[int, int]] = {}
     out: dict[str, RunWork] = {}
     for job in jobs:
-        if job.task not in sizes:
+        key = (job.task, job.configuration)
+        if key not in sizes:
             task = (tasks or {}).get(job.task) or load_task(job.task_path)
-            product = build_product(task)
-            sizes[job.task] = (task.train, product.horizon, product.n_states)
-        cfg, horizon, states = sizes[job.task]
+            if job.task not in products:
+                product = build_product(task)
+                products[job.task] = (product.horizon, product.n_states)
+            cfg = task.configured(job.configuration).train if job.configuration else task.train
+            sizes[key] = (cfg, *products[job.task])
+        cfg, horizon, states = sizes[key]
         out[job.name] = run_work(
             episodes=job.episodes,
             every=cfg.eval_every,

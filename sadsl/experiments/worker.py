@@ -53,6 +53,8 @@ def execute(job: Job, task: Task | None, numba_cache_dir: str | None = None) -> 
 
     if task is None:
         task = load_task(job.task_path)
+    if job.configuration:
+        task = task.configured(job.configuration)
     queue = _QUEUE
 
     def report(done: int, total: int, exact: float) -> None:
