@@ -11,6 +11,8 @@ Configurations (every method, the first 5 seeds, the paper's budgets):
 * ``hausdorff``:      the default, with the Hausdorff region distance in Phi_sym (symbolic)
 * ``double``, ``visits``, ``stable``: the default with Double Q-learning, with
                       alpha = n(x,a)^-0.8 and GLIE epsilon = 1/n(x), with both
+* ``optimistic``, ``double-optimistic``: the default with Q0 = c max Phi, and with
+                      Double Q-learning too
 * ``paper``:          the paper's configuration (SEMANTICS.md 5.3): states (s, q), the
                       time-out a truncation (bootstrapped), gamma = 0.99, Q0 = 0
 * ``paper-optimistic``: ``paper`` with Q0 = c max Phi (``q_init = "optimistic"``)
@@ -52,6 +54,8 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "double": {"learner": "double"},
     "visits": dict(_VISITS),
     "stable": {"learner": "double", **_VISITS},
+    "optimistic": {"q_init": "optimistic"},
+    "double-optimistic": {"learner": "double", "q_init": "optimistic"},
     "paper": dict(_PAPER),
     "paper-optimistic": {**_PAPER, "q_init": "optimistic"},
     "paper-double": {**_PAPER, "q_init": "optimistic", "learner": "double"},

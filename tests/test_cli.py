@@ -357,4 +357,4 @@ def test_bench_measures_one_run_in_a_fresh_process() -> None:
     # the run's own split is measured inside the child's wall time (CPU time may be less
     # on a loaded machine)
     split = r["train_seconds"] + r["exact_seconds"] + r["sampled_seconds"]
-    assert 0 < split <= r["wall_seconds"] and r["cpu_seconds"] > 0
+    assert 0 < split <= r["wall_seconds"] + 0.01 and r["cpu_seconds"] > 0  # each rounded to ms

@@ -59,7 +59,9 @@ def evaluators(tables: ProductTables, q: np.ndarray, pool: np.ndarray, tis: bool
 def check_all(tables: ProductTables, q: np.ndarray, pool: np.ndarray, tis: bool) -> float:
     values = [ev.exact() for ev in evaluators(tables, q, pool, tis)]
     dense = dense_exact_acceptance(tables, q, pool, tis)
-    assert values == [dense, dense]  # bit for bit: the same sums in the same order
+    # bit for bit: the same sums in the same order (the evaluator caps the probability
+    # at 1, where a few million products round past it)
+    assert values == [min(dense, 1.0)] * 2
     assert dense == pytest.approx(backward_value(tables, q, pool, tis), abs=1e-12)
     return dense
 
