@@ -10,6 +10,7 @@ from typing import Any, Literal, NamedTuple
 __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
+    "ClaimsError",
     "CompileError",
     "CompiledFileError",
     "Diagnostic",
@@ -218,6 +219,10 @@ class NotApplicableError(SadslError):
 
 class TaskError(SadslError):
     """A task file (TOML) is malformed or inconsistent with its spec."""
+
+
+class ClaimsError(SadslError):
+    """A claims file (TOML: the paper's claims as comparisons) is malformed."""
 
 
 def _restore(

@@ -46,7 +46,7 @@ def test_light_commands_import_no_heavy_package(argv: list[str]) -> None:
         "import sys\nfrom sadsl.cli import main\n"
         f"code = main({argv!r})\n"
         "heavy = sorted({m.split('.')[0] for m in sys.modules} & "
-        "{'numpy', 'matplotlib', 'gymnasium', 'graphviz', 'numba', 'networkx', 'tqdm'})\n"
+        "{'numpy', 'matplotlib', 'gymnasium', 'graphviz', 'numba', 'networkx', 'tqdm', 'scipy'})\n"
         "print('HEAVY', heavy)\nsys.exit(0 if code in (0, None) else code)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)

@@ -112,7 +112,7 @@ THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per 
     "sadsl.interop": set(),
     "sadsl.support": set(),
 }
-HEAVY = {"matplotlib", "gymnasium", "graphviz", "numba", "tqdm"}
+HEAVY = {"matplotlib", "gymnasium", "graphviz", "numba", "tqdm", "scipy"}
 
 
 def modules() -> list[tuple[str, Path]]:

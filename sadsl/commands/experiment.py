@@ -47,6 +47,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="skip finished runs (in --out, default the latest runs/experiment-*)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/SVG plots")
+    p.add_argument(
+        "--claims",
+        metavar="FILE",
+        help="the claims to decide (TOML; default: the paper's, sadsl/experiments/claims.toml)",
+    )
     p.set_defaults(func=run)
 
 
@@ -102,6 +107,11 @@ def run(args: argparse.Namespace) -> int:
     )
     if not jobs:
         raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
+    if args.claims is not None:  # a bad claims file is reported before the sweep runs
+        from ..experiments.claims import load_claims
+        from ..rl.methods import method_names
+
+        load_claims(args.claims, methods=frozenset(method_names()))
     n_jobs = args.jobs or os.cpu_count() or 1
     episodes = sum(j.episodes for j in jobs)
     print(
@@ -129,33 +139,15 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - t0
     if result.skipped:
         print(f"resumed: skipped {len(result.skipped)} finished run(s)", file=sys.stderr)
-    paths = write_report(out, plots=not args.no_plots)
+    paths = write_report(out, plots=not args.no_plots, claims=args.claims)
     print(f"done in {wall:.1f} s; wrote " + ", ".join(str(p) for p in paths))
     return EXIT_OK
 
 
-def write_report(out: str | Path, *, plots: bool = True) -> list[Path]:
-    import json
+def write_report(
+    out: str | Path, *, plots: bool = True, claims: str | Path | None = None
+) -> list[Path]:
+    """The report of the runs in ``out`` (:func:`sadsl.experiments.results.write_results`)."""
+    from ..experiments.results import write_results
 
-    from ..experiments.report import build_report, summary_markdown, write_tables
-    from ..support.outputs import atomic_write_text
-
-    report = build_report(out)
-    paths = write_tables(report, out)
-    sweep = Path(out) / "sweep.json"
-    wall = json.loads(sweep.read_text()).get("wall_seconds") if sweep.is_file() else None
-    if plots:
-        try:
-            from ..experiments.plots import plot_task, save_figure
-
-            for task in report.tasks:
-                fig = plot_task(report, task)
-                paths.append(save_figure(fig, Path(out) / f"{task}.png"))
-                paths.append(save_figure(fig, Path(out) / f"{task}.svg"))
-        except ImportError:
-            err("note: matplotlib is not installed: no plots (pip install 'sadsl[plot]')")
-            plots = False
-    md = Path(out) / "summary.md"
-    atomic_write_text(md, summary_markdown(report, wall, images=plots))
-    paths.append(md)
-    return paths
+    return write_results(out, plots=plots, claims=claims, note=err)

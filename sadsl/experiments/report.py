@@ -22,9 +22,23 @@ from ..rl.tasks import PAPER_TASKS
 from ..support.outputs import atomic_write_text
 from .run import CURVE_COLUMNS
 
-__all__ = ["MethodSummary", "Report", "build_report", "load_runs"]
+__all__ = [
+    "CONFIGURATION_ORDER",
+    "DEFAULT_CONFIGURATION",
+    "SUMMARY_FORMAT",
+    "THRESHOLDS",
+    "MethodSummary",
+    "Report",
+    "Run",
+    "build_report",
+    "load_runs",
+    "pooled",
+    "summary_markdown",
+    "write_tables",
+]
 
 THRESHOLDS = (0.9, 0.99)
+SUMMARY_FORMAT = "sadsl-summary/2"  # an object of groups (and pairs, claims); /1 was a list
 POOLED_COLUMNS = (
     "episode",
     "successes",
@@ -38,6 +52,10 @@ POOLED_COLUMNS = (
 )
 
 
+DEFAULT_CONFIGURATION = "exact"  # a run record without a "configuration" key is one of these
+CONFIGURATION_ORDER = ("exact", "paper")
+
+
 @dataclass
 class Run:
     task: str
@@ -45,6 +63,7 @@ class Run:
     seed: int
     summary: dict[str, Any]
     curve: dict[str, list[float]]
+    configuration: str = DEFAULT_CONFIGURATION
 
 
 def load_runs(out_dir: str | Path) -> list[Run]:
@@ -55,7 +74,10 @@ def load_runs(out_dir: str | Path) -> list[Run]:
         with open(run_json.parent / "curve.csv", newline="") as fh:
             rows = list(csv.DictReader(fh))
         curve = {c: [float(r[c]) for r in rows] for c in CURVE_COLUMNS}
-        runs.append(Run(summary["task"], summary["method"], int(summary["seed"]), summary, curve))
+        config = str(summary.get("configuration", DEFAULT_CONFIGURATION))
+        runs.append(
+            Run(summary["task"], summary["method"], int(summary["seed"]), summary, curve, config)
+        )
     return runs
 
 
@@ -89,6 +111,7 @@ class MethodSummary:
     wall_seconds: float
     steps_per_second: float
     extra: dict[str, Any] = field(default_factory=dict)
+    configuration: str = DEFAULT_CONFIGURATION
 
     def reach_text(self, level: float) -> str:
         hits = self.reach[level]
@@ -107,6 +130,7 @@ class MethodSummary:
         return {
             "task": self.task,
             "method": self.method,
+            "configuration": self.configuration,
             "seeds": self.seeds,
             "p_star": self.p_star,
             **{f"episodes_to_{lvl}_p_star": self.reach[lvl] for lvl in THRESHOLDS},
@@ -130,8 +154,22 @@ class Report:
     def tasks(self) -> list[str]:
         return list(dict.fromkeys(s.task for s in self.summaries))
 
+    def configurations(self, task: str | None = None) -> list[str]:
+        """The configurations present (of ``task``), in report order."""
+        return list(
+            dict.fromkeys(s.configuration for s in self.summaries if task in (None, s.task))
+        )
 
-def _summarise(task: str, method: str, runs: list[Run]) -> MethodSummary:
+    def group(self, task: str, method: str, configuration: str) -> list[Run]:
+        """The runs of one (task, method, configuration), by seed."""
+        return [
+            r
+            for r in self.runs
+            if (r.task, r.method, r.configuration) == (task, method, configuration)
+        ]
+
+
+def _summarise(task: str, method: str, configuration: str, runs: list[Run]) -> MethodSummary:
     p_star = float(runs[0].summary["p_star"])
     reach = {
         lvl: [
@@ -160,18 +198,30 @@ def _summarise(task: str, method: str, runs: list[Run]) -> MethodSummary:
         ),
         steps_per_second=statistics.fmean(float(r.summary["steps_per_second"]) for r in runs),
         extra=extra,
+        configuration=configuration,
     )
 
 
 def build_report(out_dir: str | Path) -> Report:
     runs = load_runs(out_dir)
-    groups: dict[tuple[str, str], list[Run]] = {}
+    groups: dict[tuple[str, str, str], list[Run]] = {}
     for r in runs:
-        groups.setdefault((r.task, r.method), []).append(r)
+        groups.setdefault((r.task, r.configuration, r.method), []).append(r)
     order = {name: m.rank for name, m in methods().items()}
     paper = {name: i for i, name in enumerate(PAPER_TASKS)}
-    keys = sorted(groups, key=lambda k: (paper.get(k[0], 99), k[0], order.get(k[1], 9), k[1]))
-    return Report(runs, [_summarise(t, m, groups[t, m]) for t, m in keys])
+    configs = {name: i for i, name in enumerate(CONFIGURATION_ORDER)}
+    keys = sorted(
+        groups,
+        key=lambda k: (
+            paper.get(k[0], 99),
+            k[0],
+            configs.get(k[1], 9),
+            k[1],
+            order.get(k[2], 9),
+            k[2],
+        ),
+    )
+    return Report(runs, [_summarise(t, m, c, groups[t, c, m]) for t, c, m in keys])
 
 
 def pooled(runs: list[Run]) -> dict[str, list[float]]:
@@ -195,28 +245,40 @@ def pooled(runs: list[Run]) -> dict[str, list[float]]:
     return out
 
 
-def write_tables(report: Report, out_dir: str | Path) -> list[Path]:
-    """``curves.csv`` (every run's curve) and ``pooled.csv`` (per task, method, checkpoint)."""
+def write_tables(
+    report: Report, out_dir: str | Path, document: dict[str, Any] | None = None
+) -> list[Path]:
+    """``curves.csv`` (every run's curve), ``pooled.csv`` (per task, method, configuration
+    and checkpoint) and ``summary.json`` (``document``, by default the groups without the
+    seed-level statistics).  The configuration is the last column of both CSV files."""
     d = Path(out_dir)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(("task", "method", "seed", *CURVE_COLUMNS))
+    w.writerow(("task", "method", "seed", *CURVE_COLUMNS, "configuration"))
     for r in report.runs:
         for i in range(len(r.curve["episode"])):
-            w.writerow((r.task, r.method, r.seed, *(_num(r.curve[c][i]) for c in CURVE_COLUMNS)))
+            w.writerow(
+                (
+                    r.task,
+                    r.method,
+                    r.seed,
+                    *(_num(r.curve[c][i]) for c in CURVE_COLUMNS),
+                    r.configuration,
+                )
+            )
     atomic_write_text(d / "curves.csv", buf.getvalue())
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     cols = POOLED_COLUMNS
-    w.writerow(("task", "method", *cols))
+    w.writerow(("task", "method", *cols, "configuration"))
     for s in report.summaries:
-        p = pooled([r for r in report.runs if r.task == s.task and r.method == s.method])
+        p = pooled(report.group(s.task, s.method, s.configuration))
         for i in range(len(p["episode"])):
-            w.writerow((s.task, s.method, *(_num(p[c][i]) for c in cols)))
+            w.writerow((s.task, s.method, *(_num(p[c][i]) for c in cols), s.configuration))
     atomic_write_text(d / "pooled.csv", buf.getvalue())
-    atomic_write_text(
-        d / "summary.json", json.dumps([s.to_dict() for s in report.summaries], indent=2) + "\n"
-    )
+    if document is None:
+        document = {"format": SUMMARY_FORMAT, "groups": [s.to_dict() for s in report.summaries]}
+    atomic_write_text(d / "summary.json", json.dumps(document, indent=2) + "\n")
     return [d / "curves.csv", d / "pooled.csv", d / "summary.json"]
 
 
@@ -225,6 +287,8 @@ def _num(v: float) -> str:
 
 
 def summary_markdown(report: Report, wall_seconds: float | None = None, images: bool = True) -> str:
+    """``summary.md`` without the seed-level statistics (:mod:`.results` writes the full
+    one when scipy is installed)."""
     lines = ["# Experiment summary", ""]
     if wall_seconds is not None:
         lines.append(f"Sweep wall time: {wall_seconds:.1f} s.")
@@ -241,14 +305,15 @@ def summary_markdown(report: Report, wall_seconds: float | None = None, images: 
         if images:
             lines += [f"![{task}]({task}.png)", ""]
         lines.append(
-            "| method | seeds | to 0.9 p* | to 0.99 p* | final exact "
+            "| configuration | method | seeds | to 0.9 p* | to 0.99 p* | final exact "
             "| final sampled (95% CI) | AUC | wall s | steps/s |"
         )
-        lines.append("|---|---|---|---|---|---|---|---|---|")
+        lines.append("|---|---|---|---|---|---|---|---|---|---|")
         for s in rows:
             lo, hi = wilson(s.final_successes, s.final_rollouts)
             lines.append(
-                f"| {s.method} | {len(s.seeds)} | {s.reach_text(0.9)} | {s.reach_text(0.99)} | "
+                f"| {s.configuration} | {s.method} | {len(s.seeds)} | "
+                f"{s.reach_text(0.9)} | {s.reach_text(0.99)} | "
                 f"{statistics.fmean(s.final_exact):.3f} | "
                 f"{s.final_successes / max(s.final_rollouts, 1):.3f} [{lo:.3f}, {hi:.3f}] | "
                 f"{statistics.fmean(s.auc):.3f} | {s.wall_seconds:.1f} | "
