@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("scipy")
 
-from sadsl.experiments import stats  # noqa: E402
+from sadsl.experiments import stats
 
 
 def _exact_bootstrap(samples: list[list[float]], statistic: object) -> np.ndarray:
