@@ -64,8 +64,17 @@ def sweep(checkout: Path) -> dict[str, Any]:
             check=True,
         )
         wall = time.perf_counter() - t0
-        pooled = (Path(tmp) / "pooled.csv").read_bytes()
+        pooled = _common_columns((Path(tmp) / "pooled.csv").read_bytes())
     return {"wall_seconds": wall, "pooled_csv": pooled}
+
+
+def _common_columns(pooled: bytes) -> bytes:
+    """pooled.csv without its last column when that is the configuration (added after the
+    first releases), so that checkouts before and after it compare equal."""
+    lines = pooled.split(b"\n")
+    if not lines[0].endswith(b",configuration"):
+        return pooled
+    return b"\n".join(line.rsplit(b",", 1)[0] if line else line for line in lines)
 
 
 def main() -> None:

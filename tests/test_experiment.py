@@ -59,10 +59,21 @@ def test_quick_mode_writes_every_output(quick_sweep: Path) -> None:
         assert png.startswith(b"\x89PNG\r\n\x1a\n")
         svg = (out / f"{task}.svg").read_text()
         assert "<svg" in svg and "</svg>" in svg
+    for task in TASKS:
+        for kind in ("sampled", "profile"):
+            assert (out / f"{task}_{kind}.png").read_bytes().startswith(b"\x89PNG")
+            assert "</svg>" in (out / f"{task}_{kind}.svg").read_text()
     pytest.importorskip("matplotlib")
     from matplotlib.image import imread
 
-    assert imread(str(out / "reach.png")).shape[0] > 100
+    assert imread(str(out / "reach.png")).shape[1] == 680  # one column (3.4 in) at 200 dpi
+    pytest.importorskip("scipy")
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["format"] == "sadsl-summary/2"
+    assert {c["task"] for c in doc["claims"]} == set(TASKS)
+    assert all(c["verdict"] in ("holds", "fails", "inconclusive", "not run") for c in doc["claims"])
+    assert {g["configuration"] for g in doc["groups"]} == {"exact"}
+    assert "## The paper's claims" in summary_md
 
 
 def test_taumdp_only_where_it_applies(quick_sweep: Path) -> None:

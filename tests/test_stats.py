@@ -78,6 +78,43 @@ def test_two_sample_intervals_match_the_exhaustive_bootstrap(
     assert diff.value == pytest.approx(np.mean(x) - np.mean(y))
 
 
+@pytest.mark.parametrize(
+    ("x", "y"), [([0.1, 0.9, 0.5, 0.3], [0.12, 0.88, 0.5, 0.2]), ([1.0, 0.0, 0.0], [0.9, 0.2, 0.0])]
+)
+@pytest.mark.parametrize("of", ["mean", "std"])
+def test_paired_differences_match_the_exhaustive_joint_bootstrap(
+    x: list[float], y: list[float], of: str
+) -> None:
+    est = stats.difference(x, y, stats.generator("paired", of, *x), of=of, paired=True)
+    fn = stats._mean_diff if of == "mean" else stats._std_diff
+    n = len(x)
+    exact = np.sort(
+        [
+            float(fn(np.asarray(x)[list(idx)], np.asarray(y)[list(idx)]))
+            for idx in itertools.product(range(n), repeat=n)
+        ]
+    )
+    assert _within_exact_quantiles(est.lo, exact, 0.025)
+    assert _within_exact_quantiles(est.hi, exact, 0.975)
+    assert est.estimator == f"paired_{of}_difference"
+    with pytest.raises(ValueError, match="paired"):
+        stats.difference(x, y[:-1], stats.generator("x"), paired=True)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_vectorised_improvement_counts_every_pair(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    x = rng.integers(0, 4, (7, 5)).astype(float)  # many ties
+    y = rng.integers(0, 4, (7, 3)).astype(float)
+    y[0, 0] = -np.inf
+    x[1, 1] = np.inf
+    got = stats._poi(x, y)
+    for row in range(7):
+        pairs = list(itertools.product(x[row], y[row]))
+        want = sum((a > b) + 0.5 * (a == b) for a, b in pairs) / len(pairs)
+        assert got[row] == pytest.approx(want)
+
+
 def test_intervals_are_reproducible_and_keyed() -> None:
     values = np.random.default_rng(7).random(25).tolist()
     a = stats.mean_estimate(values, stats.generator("reach", "sparse", "exact", "final"))

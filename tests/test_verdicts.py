@@ -35,11 +35,13 @@ def _write(
     *,
     config: str | None = None,
     reach_at: list[int | None] | None = None,
+    first_seed: int = 0,
 ) -> None:
     """One run per final value: the exact curve is 0 until ``reach_at`` (or the end), then
     the final value; the sampled curve draws 100 rollouts from it."""
-    for seed, final in enumerate(finals):
-        at = reach_at[seed] if reach_at is not None else None
+    for i, final in enumerate(finals):
+        seed = first_seed + i
+        at = reach_at[i] if reach_at is not None else None
         exact = [
             final if (at is not None and e >= at) or e == EPISODES[-1] else 0.0 for e in EPISODES
         ]
@@ -70,6 +72,11 @@ def _verdicts(out: Path, *claims: Claim) -> dict[tuple[str, str], str]:
     return {(v.claim.text, v.configuration): v.verdict for v in evaluate_claims(claims, analysis)}
 
 
+def _jitter(values: list[float]) -> list[float]:
+    """The values moved by +-0.001 in turn: the same mean, seed by seed almost the same."""
+    return [v + (0.001 if i % 2 else -0.001) for i, v in enumerate(values)]
+
+
 def _spread(center: float, n: int, width: float, seed: int) -> list[float]:
     return np.clip(np.random.default_rng(seed).uniform(-width, width, n) + center, 0, 1).tolist()
 
@@ -79,12 +86,7 @@ def test_a_known_difference_and_an_equal_pair_are_judged_correctly(tmp_path: Pat
     base = _spread(0.35, 20, 0.05, 2)
     _write(tmp_path, "toy", "symbolic", good)
     _write(tmp_path, "toy", "sparse", base)
-    _write(
-        tmp_path,
-        "toy",
-        "lavaei",
-        [v + d for v, d in zip(base, _spread(0, 20, 0.002, 3), strict=True)],
-    )
+    _write(tmp_path, "toy", "lavaei", _jitter(base))
     claims = (
         _claim("beats", "symbolic", "sparse"),
         _claim("beats", "sparse", "symbolic"),
@@ -104,6 +106,21 @@ def test_a_known_difference_and_an_equal_pair_are_judged_correctly(tmp_path: Pat
         "holds",
         "fails",
     ]
+
+
+def test_equal_is_paired_by_seed_when_both_methods_ran_the_same_seeds(tmp_path: Path) -> None:
+    """Seed s trains every method on the same random numbers: two methods that agree seed
+    by seed are equal although their seeds spread widely; without the pairing (other
+    seeds) the same values cannot show it."""
+    base = _spread(0.5, 30, 0.45, 4)
+    near = _jitter(base)
+    _write(tmp_path / "same", "toy", "sparse", base)
+    _write(tmp_path / "same", "toy", "lavaei", near)
+    claim = _claim("equal", "sparse", "lavaei")
+    assert _verdicts(tmp_path / "same", claim) == {(claim.text, "exact"): "holds"}
+    _write(tmp_path / "other", "toy", "sparse", base)
+    _write(tmp_path / "other", "toy", "lavaei", near[1:] + near[:1], first_seed=100)
+    assert _verdicts(tmp_path / "other", claim) == {(claim.text, "exact"): "inconclusive"}
 
 
 def test_overlapping_methods_with_few_seeds_are_inconclusive(tmp_path: Path) -> None:

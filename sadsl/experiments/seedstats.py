@@ -17,7 +17,16 @@ from typing import Any
 from . import stats
 from .report import THRESHOLDS, MethodSummary, Report
 
-__all__ = ["METRICS", "Analysis", "GroupStats", "PairStats", "analyse", "metric_values"]
+__all__ = [
+    "METRICS",
+    "Analysis",
+    "GroupStats",
+    "PairStats",
+    "aligned",
+    "analyse",
+    "metric_values",
+    "oriented",
+]
 
 #: The per-seed metrics a comparison can use; True when higher is better.
 METRICS: dict[str, bool] = {
@@ -45,6 +54,19 @@ def oriented(summary: MethodSummary, metric: str) -> list[float]:
     """The values of ``metric`` with higher = better (episodes are negated)."""
     values = metric_values(summary, metric)
     return values if METRICS[metric] else [-v for v in values]
+
+
+def aligned(
+    a: MethodSummary, b: MethodSummary, metric: str = "final"
+) -> tuple[list[float], list[float], bool]:
+    """The oriented values of two groups, ordered by seed, and whether they are paired: the
+    same seeds on both sides (seed s draws the same random numbers for every method)."""
+    xa, xb = oriented(a, metric), oriented(b, metric)
+    if sorted(a.seeds) != sorted(b.seeds) or len(set(a.seeds)) != len(a.seeds):
+        return xa, xb, False
+    by_a, by_b = dict(zip(a.seeds, xa, strict=True)), dict(zip(b.seeds, xb, strict=True))
+    seeds = sorted(a.seeds)
+    return [by_a[s] for s in seeds], [by_b[s] for s in seeds], True
 
 
 @dataclass(frozen=True)
@@ -80,7 +102,7 @@ class PairStats:
     a: str
     b: str
     improvement: stats.Estimate  # P(a > b)
-    difference: stats.Estimate  # mean(a) - mean(b)
+    difference: stats.Estimate  # mean(a) - mean(b), paired by seed when the seeds agree
     p_value: float
     p_holm: float
 
@@ -127,6 +149,11 @@ def _group(s: MethodSummary) -> GroupStats:
     )
 
 
+def _difference(x: MethodSummary, y: MethodSummary, rng: Any) -> stats.Estimate:
+    a, b, paired = aligned(x, y)
+    return stats.difference(a, b, rng, paired=paired)
+
+
 def analyse(report: Report) -> Analysis:
     """Every group's statistics, and every pair of methods of a task and configuration
     (in report order) compared on the final exact acceptance, Holm-corrected per task
@@ -146,9 +173,7 @@ def analyse(report: Report) -> Analysis:
                         stats.probability_of_improvement(
                             x.final_exact, y.final_exact, stats.generator(*key, "poi")
                         ),
-                        stats.difference(
-                            x.final_exact, y.final_exact, stats.generator(*key, "diff")
-                        ),
+                        _difference(x, y, stats.generator(*key, "diff")),
                         stats.mann_whitney(x.final_exact, y.final_exact),
                     )
                 )

@@ -62,6 +62,11 @@ ESTIMATORS: dict[str, str] = {
     "of X and of Y resampled independently",
     "std_difference": "std(X) - std(Y) over seeds (ddof = 0); 95% percentile bootstrap, "
     "the seeds of X and of Y resampled independently",
+    "paired_mean_difference": "mean(X) - mean(Y) over the same seeds (seed s trains every "
+    "method on the same random numbers); 95% percentile bootstrap resampling seeds, each "
+    "with both of its values (paired=True)",
+    "paired_std_difference": "std(X) - std(Y) over the same seeds (ddof = 0); 95% percentile "
+    "bootstrap resampling seeds, each with both of its values (paired=True)",
     "mann_whitney": "two-sided Mann-Whitney U test (scipy.stats.mannwhitneyu, "
     "method='auto'); p-values Holm-corrected over the pairs of one task and configuration",
     "quartiles": "median and interquartile range over seeds (linear interpolation, "
@@ -120,9 +125,11 @@ def bootstrap_interval(
     rng: np.random.Generator,
     n_resamples: int = RESAMPLES,
     confidence: float = CONFIDENCE,
+    paired: bool = False,
 ) -> tuple[float, float]:
     """The percentile bootstrap interval of ``statistic(*samples, axis=-1)``, each sample
-    resampled with replacement on its own; ``(nan, nan)`` if a sample has < 2 values."""
+    resampled with replacement on its own (``paired``: the samples' i-th values resampled
+    together); ``(nan, nan)`` if a sample has < 2 values."""
     from scipy import stats
 
     data = tuple(_array(s) for s in samples)
@@ -140,7 +147,7 @@ def bootstrap_interval(
             confidence_level=confidence,
             method="percentile",
             vectorized=True,
-            paired=False,
+            paired=paired,
             rng=rng,
         )
     ci = res.confidence_interval
@@ -158,12 +165,16 @@ def _trimmed(x: NDArray[Any], axis: int = -1) -> Any:
 
 
 def _poi(x: NDArray[Any], y: NDArray[Any], axis: int = -1) -> Any:
+    """P(X > Y) + P(X = Y)/2 per batch row, from the ranks of the pooled sample (the
+    Mann-Whitney U of X over n_X n_Y): O((n+m) log(n+m)) per row, not n m."""
     import numpy as np
+    from scipy import stats
 
     x, y = np.moveaxis(x, axis, -1), np.moveaxis(y, axis, -1)
-    gt = (x[..., :, None] > y[..., None, :]).mean(axis=(-2, -1))
-    eq = (x[..., :, None] == y[..., None, :]).mean(axis=(-2, -1))
-    return gt + 0.5 * eq
+    n, m = x.shape[-1], y.shape[-1]
+    ranks = stats.rankdata(np.concatenate([x, y], axis=-1), axis=-1)
+    u = ranks[..., :n].sum(axis=-1) - n * (n + 1) / 2
+    return u / (n * m)
 
 
 def _mean_diff(x: NDArray[Any], y: NDArray[Any], axis: int = -1) -> Any:
@@ -242,14 +253,24 @@ def probability_of_improvement(
 
 
 def difference(
-    x: Sequence[float], y: Sequence[float], rng: np.random.Generator, *, of: str = "mean"
+    x: Sequence[float],
+    y: Sequence[float],
+    rng: np.random.Generator,
+    *,
+    of: str = "mean",
+    paired: bool = False,
 ) -> Estimate:
-    """mean(X) - mean(Y) (``of="mean"``) or std(X) - std(Y) (``of="std"``), with its interval."""
+    """mean(X) - mean(Y) (``of="mean"``) or std(X) - std(Y) (``of="std"``), with its
+    interval; ``paired``: x[i] and y[i] come from the same seed and are resampled together."""
     a, b = _array(x), _array(y)
+    if paired and len(a) != len(b):
+        raise ValueError(
+            f"a paired difference needs as many values of X as of Y ({len(a)}, {len(b)})"
+        )
     fn = {"mean": _mean_diff, "std": _std_diff}[of]
     value = float(fn(a, b)) if len(a) and len(b) else math.nan
-    lo, hi = bootstrap_interval((a, b), fn, rng=rng)
-    return Estimate(value, lo, hi, f"{of}_difference")
+    lo, hi = bootstrap_interval((a, b), fn, rng=rng, paired=paired)
+    return Estimate(value, lo, hi, ("paired_" if paired else "") + f"{of}_difference")
 
 
 def mann_whitney(x: Sequence[float], y: Sequence[float]) -> float:

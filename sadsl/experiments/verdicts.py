@@ -10,14 +10,15 @@ no runs of a method the claim names:
 * *a reaches level·p* sooner than all others*: *a beats x* on the episodes to level·p*
   (fewer is better, never counts as infinitely many) for every other method x; holds
   when it holds against each, fails when some x beats a.
-* *a ≈ b*: the interval of mean(a) - mean(b) on the metric; holds when it contains 0
-  and lies within ±margin (so it is at most 2·margin wide), fails when it excludes 0.
+* *a ≈ b*: the interval of mean(a) - mean(b) on the metric, paired by seed when both
+  ran the same seeds (:func:`.seedstats.aligned`); holds when it contains 0 and lies
+  within ±margin (so it is at most 2·margin wide), fails when it excludes 0.
 * *a learns nothing*: the interval of a's mean final exact acceptance; holds when its
   upper bound is below below·p*, fails when its lower bound is at least below·p*.
 * *a learns*: holds when that lower bound is at least at_least·p*, fails when the upper
   bound is below at_least·p*.
 * *a varies more than b*: the interval of std(a) - std(b) of the final exact
-  acceptance; holds above 0, fails below 0.
+  acceptance (paired as above); holds above 0, fails below 0.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from typing import Any
 
 from . import stats
 from .claims import Claim
-from .seedstats import Analysis, oriented
+from .seedstats import Analysis, aligned, oriented
 
 __all__ = ["VERDICTS", "Verdict", "evaluate_claims"]
 
@@ -123,11 +124,9 @@ def _decide(analysis: Analysis, claim: Claim, config: str) -> Verdict:
         case "equal":
             assert claim.b is not None
             sb = analysis.groups[task, claim.b, config]
-            x = oriented(sa.summary, claim.metric)
-            y = oriented(sb.summary, claim.metric)
-            d = stats.difference(
-                x, y, stats.generator(task, config, claim.a, claim.b, claim.metric, "claim-diff")
-            )
+            x, y, paired = aligned(sa.summary, sb.summary, claim.metric)
+            rng = stats.generator(task, config, claim.a, claim.b, claim.metric, "claim-diff")
+            d = stats.difference(x, y, rng, paired=paired)
             if d.lo > 0 or d.hi < 0:
                 verdict = "fails"
             elif -claim.margin <= d.lo and d.hi <= claim.margin:
@@ -159,12 +158,9 @@ def _decide(analysis: Analysis, claim: Claim, config: str) -> Verdict:
         case _:
             assert claim.b is not None
             sb = analysis.groups[task, claim.b, config]
-            d = stats.difference(
-                sa.summary.final_exact,
-                sb.summary.final_exact,
-                stats.generator(task, config, claim.a, claim.b, "claim-std"),
-                of="std",
-            )
+            x, y, paired = aligned(sa.summary, sb.summary)
+            rng = stats.generator(task, config, claim.a, claim.b, "claim-std")
+            d = stats.difference(x, y, rng, of="std", paired=paired)
             return Verdict(
                 claim,
                 config,
