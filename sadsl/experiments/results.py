@@ -13,18 +13,24 @@ import json
 import math
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..rl.learners import wilson
 from ..support.outputs import atomic_write_text
 from .report import SUMMARY_FORMAT, THRESHOLDS, Report, build_report, summary_markdown, write_tables
+
+if TYPE_CHECKING:
+    from .claims import Claim
+    from .seedstats import Analysis
+    from .stats import Estimate, Spread
+    from .verdicts import Verdict
 
 __all__ = ["results_document", "results_markdown", "write_results"]
 
 Note = Callable[[str], None]
 
 
-def results_document(report: Report, analysis: Any, verdicts: list[Any]) -> dict[str, Any]:
+def results_document(report: Report, analysis: Analysis, verdicts: list[Verdict]) -> dict[str, Any]:
     """``summary.json``: every group with its statistics (value, interval, estimator),
     every pair of methods, every claim's verdict, and the estimators by name."""
     from .stats import ESTIMATORS
@@ -42,13 +48,13 @@ def results_document(report: Report, analysis: Any, verdicts: list[Any]) -> dict
     }
 
 
-def _ci(e: Any, digits: int = 3) -> str:
+def _ci(e: Estimate, digits: int = 3) -> str:
     if math.isnan(e.lo):
         return f"{e.value:.{digits}f}"
     return f"{e.value:.{digits}f} [{e.lo:.{digits}f}, {e.hi:.{digits}f}]"
 
 
-def _reach(sp: Any) -> str:
+def _reach(sp: Spread) -> str:
     n = sp.reached + sp.never
     if math.isinf(sp.median):
         return f"never ({sp.reached}/{n} seeds reach)"
@@ -73,7 +79,7 @@ _INTRO = (
 )
 
 
-def _claims_table(verdicts: list[Any], configs: list[str]) -> list[str]:
+def _claims_table(verdicts: list[Verdict], configs: list[str]) -> list[str]:
     lines = [
         "## The paper's claims",
         "",
@@ -84,17 +90,14 @@ def _claims_table(verdicts: list[Any], configs: list[str]) -> list[str]:
         "| task | claim (source) | comparison | " + " | ".join(configs) + " |",
         "|---|---|---|" + "---|" * len(configs),
     ]
-    rows: dict[int, dict[str, Any]] = {}
-    claims: dict[int, Any] = {}
+    rows: dict[Claim, dict[str, Verdict]] = {}
     for v in verdicts:
-        rows.setdefault(id(v.claim), {})[v.configuration] = v
-        claims[id(v.claim)] = v.claim
-    for key, by_config in rows.items():
-        c = claims[key]
+        rows.setdefault(v.claim, {})[v.configuration] = v
+    for c, by_config in rows.items():
         cells = []
         for config in configs:
-            v = by_config.get(config)
-            cells.append("—" if v is None else f"**{v.verdict}**: {v.evidence}")
+            got = by_config.get(config)
+            cells.append("—" if got is None else f"**{got.verdict}**: {got.evidence}")
         lines.append(
             f"| {c.task} | “{c.text}” ({c.source}) | {c.comparison()} | " + " | ".join(cells) + " |"
         )
@@ -103,8 +106,8 @@ def _claims_table(verdicts: list[Any], configs: list[str]) -> list[str]:
 
 def results_markdown(
     report: Report,
-    analysis: Any,
-    verdicts: list[Any],
+    analysis: Analysis,
+    verdicts: list[Verdict],
     wall_seconds: float | None = None,
     images: bool = True,
 ) -> str:
@@ -169,13 +172,12 @@ def write_results(
 ) -> list[Path]:
     """Every result file of the sweep in ``out``; ``claims`` replaces the bundled claims
     file; ``note`` is told what is left out (no scipy, no matplotlib)."""
+    from ..rl.methods import method_names
     from .claims import bundled_claims, load_claims
 
     tell = note or (lambda _msg: None)
     d = Path(out)
     report = build_report(d)
-    from ..rl.methods import method_names
-
     known = frozenset(method_names())
     claim_list = load_claims(claims, methods=known) if claims is not None else bundled_claims()
     try:
@@ -183,7 +185,9 @@ def write_results(
         from .verdicts import evaluate_claims
 
         analysis = analyse(report)
-    except ImportError:
+    except ImportError as exc:
+        if exc.name != "scipy" and not str(exc.name).startswith("scipy."):
+            raise
         tell("note: scipy is not installed: no seed-level intervals (pip install 'sadsl[stats]')")
         analysis = None
     verdicts = evaluate_claims(claim_list, analysis) if analysis is not None else []
