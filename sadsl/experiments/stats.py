@@ -71,6 +71,9 @@ ESTIMATORS: dict[str, str] = {
     "method='auto'); p-values Holm-corrected over the pairs of one task and configuration",
     "quartiles": "median and interquartile range over seeds (linear interpolation, "
     "numpy.quantile's default); a seed that never gets there counts as +infinity",
+    "curve_band": "the figures' bands: per checkpoint (at most 250 of them), the mean over "
+    "seeds with a 95% percentile bootstrap over seeds (2,000 resamples, seeds resampled as "
+    "whole curves); the performance profile's band likewise, per tau",
     "wilson": "Wilson score 95% interval of the successes pooled over seeds and rollouts "
     "(rollout noise only: it ignores the spread between seeds)",
 }
