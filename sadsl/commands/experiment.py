@@ -9,7 +9,9 @@ from pathlib import Path
 
 from .common import EXIT_OK, UsageError, err, task_path
 
-__all__ = ["add_parser", "run"]
+__all__ = ["QUICK_SEEDS", "add_parser", "run"]
+
+QUICK_SEEDS = 5  # --quick runs each task's first seeds only
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -23,7 +25,16 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     from ..rl.methods import method_names
 
     p.add_argument("--methods", help="comma-separated subset of " + ",".join(method_names()))
-    p.add_argument("--seeds", help="comma-separated seeds (default: each task's five seeds)")
+    p.add_argument(
+        "--seeds",
+        help="comma-separated seeds (default: each task's seeds, 30 for the bundled tasks)",
+    )
+    p.add_argument(
+        "--configurations",
+        metavar="NAMES",
+        help="comma-separated configurations to run (default: every configuration of each "
+        "task: its [train] table and each [configurations.NAME])",
+    )
     p.add_argument(
         "--episodes-scale",
         type=float,
@@ -31,7 +42,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="F",
         help="scale every episode budget by F (default 1.0)",
     )
-    p.add_argument("--quick", action="store_true", help="smoke test: --episodes-scale 0.1")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke test: --episodes-scale 0.1 and each task's first 5 seeds",
+    )
     p.add_argument("--out", metavar="DIR", help="output directory (default runs/experiment-TIME)")
     p.add_argument(
         "--jobs",
@@ -80,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("sadsl: --jobs must be at least 1")
     methods = _csv_list(args.methods, str) or None
     seeds = _csv_list(args.seeds, int) or None
+    configurations = _csv_list(args.configurations, str) or None
     if seeds is not None and any(s < 0 for s in seeds):
         raise UsageError("sadsl: seeds must be non-negative integers")
     out = args.out
@@ -91,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     if out is None:
         out = f"runs/experiment-{time.strftime('%Y%m%d-%H%M%S')}"
     # Resuming without a new plan continues exactly the sweep recorded in OUT/sweep.json.
-    fresh_plan = bool(args.tasks or methods or seeds or scale != 1.0)
+    fresh_plan = bool(args.tasks or methods or seeds or configurations or scale != 1.0)
     recorded = load_plan(out) if args.resume and not fresh_plan else None
     jobs = (
         recorded
@@ -100,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
             [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
             methods=methods,
             seeds=seeds,
+            configurations=configurations,
+            max_seeds=QUICK_SEEDS if args.quick else None,
             episodes_scale=scale,
             engine=args.engine,
             out_dir=out,
