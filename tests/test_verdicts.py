@@ -57,8 +57,7 @@ def _write(
             "exact_acceptance": exact,
         }
         rec.train_seconds, rec.steps = 0.01, 1000
-        if config is not None:
-            rec.extra["configuration"] = config
+        rec.configuration = config or "exact"
         name = f"{task}__{method}__{seed}" + (f"__{config}" if config else "")
         write_run(rec, out / "runs" / name)
 
