@@ -10,6 +10,7 @@ from typing import Any, Literal, NamedTuple, Self
 __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
+    "ClaimsError",
     "CompileError",
     "CompiledFileError",
     "Diagnostic",
@@ -228,6 +229,10 @@ class TaskError(SadslError):
 
 class SweepError(SadslError):
     """A sweep cannot start, resume or finish as asked (codes S001-S099)."""
+
+
+class ClaimsError(SadslError):
+    """A claims file (TOML: the paper's claims as comparisons) is malformed."""
 
 
 def _restore(

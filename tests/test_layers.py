@@ -118,6 +118,7 @@ HEAVY = {
     "graphviz",
     "numba",
     "tqdm",
+    "scipy",
     "dask",
     "distributed",
     "dask_jobqueue",
