@@ -12,7 +12,8 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 def _tables(text: str, header: str) -> list[str]:
     return [
-        m.group(0) for m in re.finditer(rf"^{re.escape(header)}.*?(?=\n\n|\Z)", text, re.M | re.S)
+        m.group(0).rstrip()
+        for m in re.finditer(rf"^{re.escape(header)}.*?(?=\n\n|\Z)", text, re.M | re.S)
     ]
 
 
