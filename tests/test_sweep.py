@@ -357,3 +357,21 @@ def test_resume_refuses_another_sadsl_version(reference: Path, tmp_path: Path) -
         run_sweep(read_plan(out).jobs, resume=True, backend=_threads())
     d = info.value.diagnostics[0]
     assert d.code == "S002" and any("the sadsl version: 0.0.1 recorded" in n for n in d.notes)
+
+
+def test_a_plan_of_an_earlier_sadsl(reference: Path, tmp_path: Path) -> None:
+    """A sweep.json without fingerprints (written by an earlier sadsl) is read; its runs,
+    whose run.json has no fingerprint either, are not taken as finished."""
+    out = _copy_sweep(reference, tmp_path)
+    data = json.loads((out / "sweep.json").read_text())
+    legacy = {"runs": data["runs"], "sessions": data["sessions"], "wall_seconds": 1.0}
+    (out / "sweep.json").write_text(json.dumps(legacy))
+    for run_json in out.glob("runs/*/run.json"):
+        record = json.loads(run_json.read_text())
+        del record["fingerprint"]
+        run_json.write_text(json.dumps(record))
+    assert read_plan(out).tasks == {}
+    result = run_sweep(read_plan(out).jobs, resume=True, backend=_threads())
+    assert len(result.redone) == 4 and not result.skipped
+    assert _curves(out) == _curves(reference)
+    assert read_plan(out).tasks["reach"]  # the plan now records the fingerprints

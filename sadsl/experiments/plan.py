@@ -37,6 +37,7 @@ __all__ = [
 ]
 
 PLAN_FORMAT = "sadsl-sweep/1"
+LEGACY = ""  # a plan of an earlier sadsl: runs and sessions, without fingerprints
 # The parts of a task's fingerprint, as named in messages.
 FINGERPRINT_PARTS = {
     "task_file": "the task file",
@@ -260,8 +261,10 @@ def read_plan(out_dir: str | Path) -> Plan:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise _unreadable(path, f"cannot be read ({exc})") from None
-    if not isinstance(data, dict) or data.get("format") != PLAN_FORMAT:
+    if not isinstance(data, dict) or data.get("format", LEGACY) not in (PLAN_FORMAT, LEGACY):
         raise _unreadable(path, f'is not a sweep plan (no "format": "{PLAN_FORMAT}")')
+    if "format" not in data:  # written before plans had fingerprints: none to compare
+        data = {**data, "tasks": {}, "sadsl": _version()}
     try:
         fields = {f.name for f in dataclasses.fields(Job)} - {"out_dir"}
         jobs = []
