@@ -76,7 +76,7 @@ def test_good_text_parses() -> None:
         (('spec = "sequential.sa"\n', ""), "T003", "missing key 'spec'"),
         (("horizon = 250\n", ""), "T003", "missing key 'horizon'"),
         (("start = [10, 10]", "start = [10]"), "T004", "two integers"),
-        (("episodes = 10", 'episodes = "ten"'), "T004", "positive integer"),
+        (("episodes = 10", 'episodes = "ten"'), "T004", "must be an integer"),
         (("episodes = 10", "episodes = 10\nlearning_rate = 2"), "T004", "learning_rate"),
         (("episodes = 10", 'episodes = 10\nmethods = ["magic"]'), "T005", "unknown method"),
         (("horizon = 250", "horizon = 250\nwalls = [[30, 1]]"), "T005", "outside the 25x25 grid"),
@@ -111,7 +111,7 @@ def test_all_problems_at_once() -> None:
         "episodes = 10", "episodes = 10\nbogus = 1"
     )
     codes = {c for c, _ in errors_of(text)}
-    assert {"T004", "T009", "T002"} <= codes
+    assert {"T005", "T009", "T002"} <= codes
 
 
 def test_spec_errors_are_reported(tmp_path: Path) -> None:

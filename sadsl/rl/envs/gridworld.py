@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import EnvType, Problems, int_pair, is_number
+from ...support.values import PROBABILITY, collect
+from .base import EnvType, Problems, int_pair
 from .mdp import FiniteMDP, finite_mdp
 
 __all__ = [
@@ -256,10 +257,8 @@ def read_grid(env: Mapping[str, Any], problems: Problems) -> GridWorld | None:
     elif not int_pair(start):
         problems.add("T004", "start", f"must be two integers [x, y], got {start!r}")
         ok = False
-    slip = env.get("slip", 0.1)
-    if not is_number(slip) or not 0 <= slip <= 1:
-        problems.add("T005", "slip", f"must be a probability in [0, 1], got {slip!r}")
-        ok = False
+    slip = collect(problems, "slip", env.get("slip", 0.1), PROBABILITY)
+    ok = ok and slip is not None
     raw_walls = env.get("walls", [])
     if not isinstance(raw_walls, list) or not all(int_pair(w) for w in raw_walls):
         problems.add(
@@ -282,7 +281,7 @@ def read_grid(env: Mapping[str, Any], problems: Problems) -> GridWorld | None:
                 "T009", "start", f"{list(pos)} is inside a wall", "move the start or the wall"
             )
             ok = False
-    if not ok or start is None:
+    if not ok or start is None or slip is None:
         return None
     return GridWorld((size[0], size[1]), (start[0], start[1]), float(slip), frozenset(walls))
 

@@ -17,8 +17,8 @@ from typing import Any
 
 from ...errors import Diagnostic, SadslError, Span, TaskError
 from ...ir import Spec
+from ...support.values import HORIZON, collect
 from ..envs import env_types
-from ..envs.base import is_int
 from ..envs.mdp import FiniteMDP
 from .located import Errors, Located, Override, SectionProblems
 from .task import Task, label_problems
@@ -218,10 +218,8 @@ def _horizon(env_t: Mapping[str, Any], errs: Errors) -> int | None:
     if horizon is None:
         errs.add("T003", "env", None, "missing key 'horizon'", "horizon = N (actions per episode)")
         return None
-    if not is_int(horizon) or horizon < 1:
-        errs.add("T004", "env", "horizon", f"must be a positive integer, got {horizon!r}")
-        return None
-    return int(horizon)
+    checked: int | None = collect(SectionProblems(errs, "env"), "horizon", horizon, HORIZON)
+    return checked
 
 
 def _load_spec(

@@ -15,14 +15,22 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ...compile import CompiledSpec, compile_spec
 from ...errors import Diagnostic, TaskError
 from ...ir import Spec
 from ...regions import Metric
+from ...support.arguments import Arg
+from ...support.values import HORIZON, TASK_CODES
 from ..envs.mdp import FiniteMDP
 from .config import TrainConfig
+
+_HORIZON_ARG = Arg(
+    "sadsl.make_task: argument 'horizon'",
+    type_code=TASK_CODES[0],
+    value_code=TASK_CODES[1],
+    type_error=TaskError,
+    value_error=TaskError,
+)
 
 __all__ = ["LabelProblem", "Task", "label_problems", "make_task"]
 
@@ -122,9 +130,8 @@ def make_task(
     """
     if not isinstance(mdp, FiniteMDP):
         raise TypeError(f"mdp must be a FiniteMDP (see sadsl.finite_mdp), got {type(mdp)!r}")
-    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
-        raise TaskError.single("T004", f"horizon must be a positive integer, got {horizon!r}")
-    task = Task(name, spec, mdp, int(horizon), train or TrainConfig(), metric, region_distance)
+    steps = HORIZON.check(_HORIZON_ARG, horizon)
+    task = Task(name, spec, mdp, steps, train or TrainConfig(), metric, region_distance)
     problems = label_problems(task.compiled, mdp)
     if problems:
         raise TaskError([Diagnostic("error", c, m, None, h) for c, m, h in problems])

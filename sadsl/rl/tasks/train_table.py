@@ -5,11 +5,20 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from ...support.values import (
+    EPISODES,
+    NON_NEGATIVE_INT,
+    POSITIVE_INT,
+    ROLLOUTS,
+    Bounds,
+    collect,
+    collect_flag,
+)
 from ..envs.base import is_int
 from ..envs.base import is_number as is_num
 from ..methods import method_names
 from .config import EpsilonSchedule, LearningRate, TrainConfig
-from .located import Errors
+from .located import Errors, SectionProblems
 
 __all__ = ["TRAIN_KEYS", "load_train"]
 
@@ -35,44 +44,34 @@ TRAIN_KEYS = frozenset(
     }
 )
 
+_INT_BOUNDS = {"episodes": EPISODES, "eval_rollouts": ROLLOUTS}
+
 
 def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
     """The protocol from ``[train]``; defaults for missing keys (docs/tasks.md)."""
     d = TrainConfig()
     vals: dict[str, Any] = {}
 
+    section = SectionProblems(errs, "train")
+
     def positive_int(key: str, allow_zero: bool = False) -> None:
         if key in t:
-            v = t[key]
-            if not is_int(v) or v < (0 if allow_zero else 1):
-                errs.add(
-                    "T004",
-                    "train",
-                    key,
-                    f"must be a {'non-negative' if allow_zero else 'positive'} integer, got {v!r}",
-                )
-            else:
+            least = NON_NEGATIVE_INT if allow_zero else POSITIVE_INT
+            v = collect(section, key, t[key], _INT_BOUNDS.get(key, least))
+            if v is not None:
                 vals[key] = v
 
     def number(key: str, lo: float | None = None, hi: float | None = None) -> None:
         if key in t:
-            v = t[key]
-            if not is_num(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
-                rng = (
-                    f" in [{lo}, {hi}]"
-                    if lo is not None and hi is not None
-                    else (f" >= {lo}" if lo is not None else "")
-                )
-                errs.add("T004", "train", key, f"must be a number{rng}, got {v!r}")
-            else:
-                vals[key] = float(v)
+            v = collect(section, key, t[key], Bounds(lo, hi))
+            if v is not None:
+                vals[key] = v
 
     def flag(key: str) -> None:
         if key in t:
-            if not isinstance(t[key], bool):
-                errs.add("T004", "train", key, f"must be true or false, got {t[key]!r}")
-            else:
-                vals[key] = t[key]
+            v = collect_flag(section, key, t[key])
+            if v is not None:
+                vals[key] = v
 
     positive_int("episodes")
     positive_int("eval_every")
