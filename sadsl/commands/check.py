@@ -21,11 +21,14 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "check",
-        help="check .sa files and report every problem",
-        description="Check spec files: every error and warning of every file, with its "
-        "position and a hint.  Exit status 1 when a file has an error.",
+        help="check .sa spec files and .toml task files and report every problem",
+        description="Check spec files and task files: every error and warning of every "
+        "file, with its position and a hint.  A task file (.toml) is checked with the spec "
+        "it names, its environment and its product.  Exit status 1 when a file has an error.",
     )
-    p.add_argument("files", nargs="+", metavar="FILE", help="the .sa files to check")
+    p.add_argument(
+        "files", nargs="+", metavar="FILE", help="the .sa spec files and .toml task files"
+    )
     p.add_argument(
         "--json",
         action="store_true",
@@ -49,10 +52,13 @@ def _run(args: argparse.Namespace) -> int:
     report: list[dict[str, object]] = []
     for path in args.files:
         diags: tuple[Diagnostic, ...]
-        try:
-            diags = analyse(parse(read_spec_text(path), path)).diagnostics
-        except SadslError as exc:
-            diags = exc.diagnostics
+        if path.endswith(".toml"):
+            diags = task_diagnostics(path)
+        else:
+            try:
+                diags = analyse(parse(read_spec_text(path), path)).diagnostics
+            except SadslError as exc:
+                diags = exc.diagnostics
         errors = [d for d in diags if d.severity == "error"]
         warnings = [d for d in diags if d.severity == "warning"]
         if errors:
@@ -72,3 +78,23 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report, indent=2))
     return worst
+
+
+def task_diagnostics(path: str) -> tuple[Diagnostic, ...]:
+    """Every problem of a task file: its keys, the spec it names (its warnings too), the
+    environment, and the product (a start that already accepts, tables too large)."""
+    from ..api import load
+    from ..checks import analyse
+    from ..rl.product import build_product
+    from ..rl.tasks import read_task
+
+    try:
+        task = read_task(path, load)
+    except SadslError as exc:
+        return exc.diagnostics
+    spec_warnings = tuple(d for d in analyse(task.spec).diagnostics if d.severity == "warning")
+    try:
+        build_product(task)
+    except SadslError as exc:
+        return (*task.warnings, *spec_warnings, *exc.diagnostics)
+    return (*task.warnings, *spec_warnings)

@@ -3,14 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from ..ir import Spec
+    from ..rl.tasks import Task
+    from ..rl.tasks.located import Override
+    from ..support.values import Bounds
 
 __all__ = [
     "EXIT_ERRORS",
@@ -20,9 +26,13 @@ __all__ = [
     "HelpFormatter",
     "UsageError",
     "add_max_locations",
+    "add_overrides",
+    "bounded",
     "err",
     "formula_limits",
     "load_spec",
+    "load_task_args",
+    "parse_override",
     "read_spec_text",
     "task_path",
 ]
@@ -122,3 +132,100 @@ def load_spec(path: str, *, check: bool = True) -> Spec:
     from ..api import parse
 
     return parse(read_spec_text(path), path, check=check)
+
+
+def add_overrides(p: argparse.ArgumentParser) -> None:
+    """The repeatable ``--set SECTION.KEY=VALUE`` option (a task-file key, validated as if
+    it were in the file; VALUE is a TOML value, a bare word is a string)."""
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        dest="overrides",
+        help="override a task-file key, e.g. --set env.slip=0.2 --set train.eval_every=50 "
+        '(repeatable; VALUE is TOML: 0.2, true, "text", [1, 2]; a bare word is a string)',
+    )
+
+
+_BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_.-]*")
+
+
+def _toml_value(text: str) -> object:
+    """The TOML value ``text`` (``0.2``, ``true``, ``"s"``, ``[1, 2]``); a bare word that
+    is not TOML (``gridworld``) is that string; None if it is neither."""
+    import tomllib
+
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text if _BARE.fullmatch(text) else None
+
+
+def parse_override(text: str, *, key: str | None = None, option: str = "--set") -> Override:
+    """One ``--set KEY=VALUE`` (or, with ``key``, the value of a shorthand flag such as
+    ``--horizon N``); a malformed one is a usage error naming the argument."""
+    from ..rl.tasks.located import Override
+
+    if key is None:
+        name, eq, raw = text.partition("=")
+        name, raw = name.strip(), raw.strip()
+        if not eq or not name:
+            raise UsageError(
+                f"sadsl: {option} {text}: expected SECTION.KEY=VALUE (e.g. env.slip=0.2)"
+            )
+        origin = f"{option} {text}"
+    else:
+        name, raw, origin = key, text.strip(), f"{option} {text}"
+    value = _toml_value(raw)
+    if value is None:
+        raise UsageError(
+            f"sadsl: {origin}: {raw!r} is not a value: write a number (0.2), true or false, "
+            'a string ("text"), a list ([1, 2]) or a table ({ start = 1.0 })'
+        )
+    try:
+        return Override(name, value, origin)
+    except ValueError as exc:
+        raise UsageError(f"sadsl: {origin}: {exc}") from None
+
+
+def load_task_args(
+    args: argparse.Namespace, shorthands: dict[str, tuple[str, str]] | None = None
+) -> Task:
+    """The task of ``args.task`` with ``--set`` (and the ``shorthands``: attribute ->
+    (option, SECTION.KEY), e.g. ``{"horizon": ("--horizon", "env.horizon")}``) applied;
+    its warnings are printed on stderr."""
+    from ..api import load_task
+    from ..errors import render_diagnostic
+
+    given = [parse_override(t) for t in getattr(args, "overrides", [])]
+    for attr, (option, key) in (shorthands or {}).items():
+        value = getattr(args, attr, None)
+        if value is not None:
+            given.append(parse_override(str(value), key=key, option=option))
+    keys = [f"{o.section}.{o.key}" for o in given]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise UsageError(f"sadsl: {', '.join(twice)} is set twice on the command line")
+    task = load_task(task_path(args.task), given)
+    for d in task.warnings:
+        err(render_diagnostic(d))
+    return task
+
+
+def bounded(bounds: Bounds) -> Callable[[str], Any]:
+    """An argparse ``type``: the option's text as a number within ``bounds`` (the checks
+    and messages of task files, :mod:`sadsl.support.values`)."""
+
+    def parse(text: str) -> Any:
+        from ..errors import SadslError
+        from ..support.arguments import Arg
+
+        value = _toml_value(text.strip())
+        try:
+            return bounds.check(Arg("the value"), value if value is not None else text)
+        except SadslError as exc:
+            d = exc.diagnostics[0]
+            raise argparse.ArgumentTypeError(d.message.removeprefix("the value ")) from None
+
+    return parse

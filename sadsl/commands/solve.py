@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import EXIT_OK, task_path
+from .common import EXIT_OK, add_overrides, load_task_args
 
 __all__ = ["add_parser", "run"]
 
@@ -13,21 +13,22 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("solve", help="the optimal acceptance probability p* of a task")
     p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
-    p.add_argument("--horizon", type=int, help="override the task's horizon")
+    p.add_argument(
+        "--horizon",
+        metavar="N",
+        help="override the task's horizon (the same as --set env.horizon=N)",
+    )
+    add_overrides(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
     import time
 
-    from ..api import load_task
     from ..rl import build_product, solve_product
 
-    task = load_task(task_path(args.task))
-    if args.horizon is not None:
-        task = dataclasses.replace(task, horizon=args.horizon)
+    task = load_task_args(args, {"horizon": ("--horizon", "env.horizon")})
     product = build_product(task)
     t0 = time.perf_counter()
     sol = solve_product(product)
@@ -40,6 +41,8 @@ def run(args: argparse.Namespace) -> int:
         "product_states": product.n_states,
         "seconds": round(seconds, 6),
     }
+    if task.overrides:
+        out["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
     if args.json:
         print(json.dumps(out, indent=2))
     else:

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import EXIT_OK, UsageError, task_path
+from .common import EXIT_OK, add_overrides, bounded, load_task_args
 
 __all__ = ["add_parser", "run"]
 
@@ -22,8 +22,17 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         choices=method_names(),
         help="the reward method (default: symbolic)",
     )
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--episodes", type=int, help="override the task's episode budget")
+    from ..support.values import SEED
+
+    p.add_argument(
+        "--seed", type=bounded(SEED), default=0, help="the run's seed (a non-negative integer)"
+    )
+    p.add_argument(
+        "--episodes",
+        metavar="N",
+        help="override the task's episode budget (the same as --set train.episodes=N)",
+    )
+    add_overrides(p)
     p.add_argument("--engine", choices=["numba", "python"], default="numba")
     p.add_argument(
         "--out",
@@ -36,18 +45,13 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..api import load_task
     from ..experiments.progress import Progress
     from ..experiments.run import run_dir_name, train, write_run
     from ..experiments.work import run_work
     from ..rl.product import build_product
 
-    if args.episodes is not None and args.episodes < 1:
-        raise UsageError("sadsl: --episodes must be positive")
-    if args.seed < 0:
-        raise UsageError("sadsl: --seed must be a non-negative integer")
-    task = load_task(task_path(args.task))
-    episodes = args.episodes or task.train.episodes
+    task = load_task_args(args, {"episodes": ("--episodes", "train.episodes")})
+    episodes = task.train.episodes
     product = build_product(task)
     cfg = task.train
     work = run_work(
@@ -93,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
         f"({s['exact_reused']} of {s['checkpoints']} exact values reused)",
     ]
     for key, value in record.extra.items():
-        lines.append(f"  {key}: {value}")
+        if key != "overrides" or args.overrides:  # shown when --set was given
+            lines.append(f"  {key}: {value}")
     files = "curve.csv, run.json" + (", q.npy" if record.q is not None else "")
     lines.append(f"  wrote {out}/{files}")
     print("\n".join(lines))

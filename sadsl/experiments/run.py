@@ -24,10 +24,13 @@ from numpy.typing import NDArray
 
 from ..rl.learners import TIE_POOL, solve_product
 from ..rl.learners.factory import make_learner
-from ..rl.methods import get_method
+from ..rl.learners.qlearning import ENGINES
+from ..rl.methods import get_method, method_names
 from ..rl.product import Product, build_product
 from ..rl.tasks import Task
+from ..support.arguments import arg, check_choice, check_instance
 from ..support.outputs import atomic_write_bytes, atomic_write_text
+from ..support.values import EPISODES, SEED
 
 __all__ = [
     "CURVE_COLUMNS",
@@ -141,9 +144,9 @@ def train(
 ) -> RunRecord:
     """Train one learner on ``task`` with a registered ``method`` (``sadsl.rl.method_names()``);
     ``keep_q=False`` leaves the final Q table out of the record (a sweep saves memory)."""
+    n_episodes, seed = _checked(task, method, seed, episodes, engine)
     m = get_method(method)
     cfg = task.train
-    n_episodes = int(episodes if episodes is not None else cfg.episodes)
     product = product if product is not None else build_product(task)
     learner = make_learner(m, task, product, cfg, n_episodes, engine)
     train_ss, eval_ss = np.random.SeedSequence(seed).spawn(2)
@@ -197,7 +200,23 @@ def train(
     record.exact_reused = learner.exact_reused
     record.steps, record.accepted_training_episodes = steps, accepted
     record.extra = learner.extra()
+    if task.overrides:  # the keys set from outside the task file (--set, load_task(...))
+        record.extra["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
     return record
+
+
+def _checked(
+    task: object, method: object, seed: object, episodes: object, engine: object
+) -> tuple[int, int]:
+    """The public boundary of :func:`train`: (episodes, seed), or an argument error."""
+    check_instance(arg("sadsl.train", "task"), task, Task, "a Task", "load one: sadsl.load_task")
+    assert isinstance(task, Task)
+    check_choice(arg("sadsl.train", "method"), method, method_names())
+    check_choice(arg("sadsl.train", "engine"), engine, ENGINES)
+    n = task.train.episodes if episodes is None else episodes
+    return EPISODES.check(arg("sadsl.train", "episodes"), n), SEED.check(
+        arg("sadsl.train", "seed"), seed
+    )
 
 
 def curve_csv(record: RunRecord) -> str:

@@ -87,7 +87,7 @@ NON_NEGATIVE_INT = Bounds(lo=0, integer=True)
 HORIZON = Bounds(lo=1, hi=MAX_HORIZON, integer=True)
 EPISODES = Bounds(lo=1, hi=MAX_EPISODES, integer=True)
 ROLLOUTS = Bounds(lo=1, hi=10_000_000, integer=True)
-SEED = Bounds(lo=0, hi=2**63 - 1, integer=True)
+SEED = Bounds(lo=0, integer=True)
 
 #: The codes of a task file's values: a wrong type, a bad value (out of range, not finite).
 TASK_CODES = ("T004", "T005")

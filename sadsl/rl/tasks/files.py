@@ -21,7 +21,7 @@ from ...support.values import HORIZON, collect
 from ..envs import env_types
 from ..envs.mdp import FiniteMDP
 from .located import Errors, Located, Override, SectionProblems
-from .task import Task, label_problems
+from .task import Task, label_problems, start_problems
 from .train_table import TRAIN_KEYS, load_train
 
 __all__ = ["Override", "SpecLoader", "parse_task", "read_task"]
@@ -97,6 +97,9 @@ def parse_task(
     train = load_train(train_t, errs)
     task = None
     if spec is not None and mdp is not None and horizon is not None and not errs.diags:
+        start_key = next((k for k in ("start", "map", "id") if k in env_t), "type")
+        for code, message, hint in start_problems(mdp):
+            errs.warn(code, "env", start_key, message, hint)
         task = Task(
             str(name),
             spec,
@@ -109,6 +112,7 @@ def parse_task(
             spec_path,
             dict(env_t),
             overrides,
+            warnings=tuple(errs.warnings),
         )
         try:
             problems = label_problems(task.compiled, mdp)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from ...errors import Diagnostic, SourceFile, Span
+from ...errors import Diagnostic, Severity, SourceFile, Span
 
 __all__ = ["Errors", "Located", "Override", "SectionProblems"]
 
@@ -25,7 +25,8 @@ class Override:
 
     def span(self) -> Span:
         text = self.origin
-        return Span(1, 1, 1, len(text) + 1, SourceFile("<override>", text))
+        where = "<command line>" if text.startswith("-") else "<override>"
+        return Span(1, 1, 1, len(text) + 1, SourceFile(where, text))
 
     def __repr__(self) -> str:
         return f"Override({self.section}.{self.key}={self.value!r})"
@@ -61,11 +62,29 @@ class Errors:
     def __init__(self, where: Located, overrides: tuple[Override, ...] = ()) -> None:
         self.where = where
         self.diags: list[Diagnostic] = []
+        self.warnings: list[Diagnostic] = []
         self.overridden = {(o.section, o.key): o for o in overrides}
 
     def add(
         self, code: str, section: str | None, key: str | None, msg: str, hint: str | None = None
     ) -> None:
+        self.diags.append(self._diagnostic("error", code, section, key, msg, hint))
+
+    def warn(
+        self, code: str, section: str | None, key: str | None, msg: str, hint: str | None = None
+    ) -> None:
+        """A warning: reported with the task, which still loads."""
+        self.warnings.append(self._diagnostic("warning", code, section, key, msg, hint))
+
+    def _diagnostic(
+        self,
+        severity: Severity,
+        code: str,
+        section: str | None,
+        key: str | None,
+        msg: str,
+        hint: str | None,
+    ) -> Diagnostic:
         override = self.overridden.get((section or "", key or ""))
         span = (
             (override.span() if override is not None else None)
@@ -74,7 +93,7 @@ class Errors:
             or Span(1, 1, 1, 2, self.where.source)
         )
         label = f"[{section}] {key}" if key else f"[{section}]"
-        self.diags.append(Diagnostic("error", code, f"{label}: {msg}", span, hint))
+        return Diagnostic(severity, code, f"{label}: {msg}", span, hint)
 
 
 class SectionProblems:

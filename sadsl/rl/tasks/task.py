@@ -15,6 +15,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+from ...checks import MAX_NUMBER
 from ...compile import CompiledSpec, compile_spec
 from ...errors import Diagnostic, TaskError
 from ...ir import Spec
@@ -32,7 +33,7 @@ _HORIZON_ARG = Arg(
     value_error=TaskError,
 )
 
-__all__ = ["LabelProblem", "Task", "label_problems", "make_task"]
+__all__ = ["LabelProblem", "Task", "label_problems", "make_task", "start_problems"]
 
 # (code, message, hint): a mismatch between a spec's variables and an MDP's labelling
 LabelProblem = tuple[str, str, str]
@@ -56,6 +57,7 @@ class Task:
     spec_path: Path | None = None
     env: Mapping[str, Any] = field(default_factory=dict, repr=False)
     overrides: tuple[Any, ...] = ()
+    warnings: tuple[Diagnostic, ...] = field(default=(), repr=False, compare=False)
 
     @cached_property
     def compiled(self) -> CompiledSpec:
@@ -96,15 +98,38 @@ def label_problems(compiled: CompiledSpec, mdp: FiniteMDP) -> list[LabelProblem]
         lo, hi = float(col.min()), float(col.max())
         if lo < v.lo or hi > v.hi:
             shown = f"{_num(lo)}..{_num(hi)}"
+            wide = max(abs(lo), abs(hi)) > MAX_NUMBER
             out.append(
                 (
                     "T010",
                     f"the environment's label {v.name} takes values {shown}, outside the spec's "
                     f"domain {v.name} : {v.kind} [{_num(v.lo)}, {_num(v.hi)}]",
-                    f"declare var {v.name} : {v.kind} [{_num(min(lo, v.lo))}, "
+                    f"a spec's numbers lie within -10^15 .. 10^15 (E203), so no domain covers "
+                    f"these values: rescale the label {v.name} in the environment"
+                    if wide
+                    else f"declare var {v.name} : {v.kind} [{_num(min(lo, v.lo))}, "
                     f"{_num(max(hi, v.hi))}] in the spec",
                 )
             )
+    return out
+
+
+def start_problems(mdp: FiniteMDP) -> list[LabelProblem]:
+    """Warnings (W401) about start states that no action can leave (a start walled in)."""
+    out: list[LabelProblem] = []
+    for s in mdp.start_states.tolist():
+        moves = (mdp.successors[s] != s) & (mdp.probabilities[s] > 0)
+        if mdp.terminal[s] or moves.any():
+            continue
+        where = ", ".join(f"{k} = {_num(v)}" for k, v in mdp.valuation(s).items())
+        out.append(
+            (
+                "W401",
+                f"the start state ({where}) cannot be left: every action keeps the agent "
+                "there (it is walled in), so the task is decided by that state alone",
+                "move the start or open a wall next to it (sadsl solve shows p*)",
+            )
+        )
     return out
 
 
