@@ -31,6 +31,7 @@ from ..rl.tasks import Task
 from ..support.arguments import arg, check_choice, check_instance
 from ..support.outputs import atomic_write_bytes, atomic_write_text
 from ..support.values import EPISODES, SEED
+from .limits import check_run_memory
 
 __all__ = [
     "CURVE_COLUMNS",
@@ -148,6 +149,15 @@ def train(
     m = get_method(method)
     cfg = task.train
     product = product if product is not None else build_product(task)
+    check_run_memory(
+        task.name,
+        product.n_states,
+        product.n_actions,
+        product.horizon,
+        cfg.time_in_state is True,
+        n_episodes,
+        cfg.eval_rollouts,
+    )
     learner = make_learner(m, task, product, cfg, n_episodes, engine)
     train_ss, eval_ss = np.random.SeedSequence(seed).spawn(2)
     train_rng, eval_rng = np.random.default_rng(train_ss), np.random.default_rng(eval_ss)

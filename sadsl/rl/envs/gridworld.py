@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ...errors import TaskError
+from ...support.sizes import format_bytes
 from ...support.values import PROBABILITY, collect
 from .base import EnvType, Problems, int_pair
 from .mdp import FiniteMDP, finite_mdp
@@ -37,10 +39,14 @@ from .mdp import FiniteMDP, finite_mdp
 __all__ = [
     "ACTIONS",
     "ACTION_NAMES",
+    "BYTES_PER_CELL",
     "ENV_TYPE",
+    "GRID_MEMORY_LIMIT",
     "NORTH",
     "STAY",
     "GridWorld",
+    "check_grid_size",
+    "grid_size_problem",
     "parse_ascii_map",
     "read_env",
     "read_grid",
@@ -142,13 +148,20 @@ class GridWorld:
 
     @cached_property
     def succ(self) -> NDArray[np.int64]:
-        """``succ[cell, action, k]``: the cell reached by outcome k (0 intended, 1 +45, 2 -45)."""
+        """``succ[cell, action, k]``: the cell reached by outcome k (0 intended, 1 +45, 2 -45);
+        :meth:`move` on every cell at once (the tests compare the two)."""
+        check_grid_size(self.size)
+        nx, ny = self.size
+        x, y = np.divmod(np.arange(self.n_cells, dtype=np.int64), ny)
+        wall = ~self.free
+        moved = np.empty((9, self.n_cells), dtype=np.int64)  # moved[d, cell]
+        for d, (dx, dy) in enumerate(ACTIONS):
+            target = np.clip(x + dx, 0, nx - 1) * ny + np.clip(y + dy, 0, ny - 1)
+            moved[d] = np.where(wall[target], np.arange(self.n_cells), target)
         out = np.empty((self.n_cells, 9, 3), dtype=np.int64)
-        for cell in range(self.n_cells):
-            pos = self.pos(cell)
-            for a in range(9):
-                for k, (d, _p) in enumerate(self.outcomes(a)):
-                    out[cell, a, k] = self.cell(self.move(pos, d))
+        for a in range(9):
+            for k, (d, _p) in enumerate(self.outcomes(a)):
+                out[:, a, k] = moved[d]
         return out
 
     @cached_property
@@ -201,6 +214,40 @@ class GridWorld:
         return "\n".join(lines)
 
 
+# -- size limit -------------------------------------------------------------------------------
+
+#: Bytes per cell while a grid's tables are built and validated (successors and
+#: probabilities, 27 entries of 8 bytes each, their checks, labels and start; measured:
+#: a 2000 x 2000 grid peaks at 2.7 GB).
+BYTES_PER_CELL = 768
+#: The largest grid, in bytes of its tables (2 GiB: 2,796,202 cells, e.g. 1672 x 1672).
+GRID_MEMORY_LIMIT = 2 * 2**30
+
+
+def grid_size_problem(size: tuple[int, int]) -> str | None:
+    """Why a grid of ``size`` is refused (its tables would exceed the memory limit), before
+    anything is allocated; None if it fits."""
+    cells = size[0] * size[1]
+    need = cells * BYTES_PER_CELL
+    if need <= GRID_MEMORY_LIMIT:
+        return None
+    return (
+        f"a {size[0]:,} x {size[1]:,} grid has {cells:,} cells: its tables would need about "
+        f"{format_bytes(need)}, more than the limit of {format_bytes(GRID_MEMORY_LIMIT)} "
+        f"({GRID_MEMORY_LIMIT // BYTES_PER_CELL:,} cells)"
+    )
+
+
+def check_grid_size(size: tuple[int, int]) -> None:
+    """Raise :class:`~sadsl.errors.TaskError` (T020) if the grid is too large."""
+    problem = grid_size_problem(size)
+    if problem is not None:
+        raise TaskError.single("T020", problem, None, _SIZE_HINT)
+
+
+_SIZE_HINT = "use a smaller grid (the product with the automaton grows with every cell)"
+
+
 # -- the [env] table of task files ------------------------------------------------------------
 
 
@@ -250,6 +297,10 @@ def read_grid(env: Mapping[str, Any], problems: Problems) -> GridWorld | None:
         problems.add(
             "T004", "size", f"must be two positive integers, got {size!r}", "e.g. size = [25, 25]"
         )
+        return None
+    too_large = grid_size_problem((size[0], size[1]))
+    if too_large is not None:
+        problems.add("T020", "size" if "size" in env else "map", too_large, _SIZE_HINT)
         return None
     if start is None:
         problems.add("T003", None, "missing key 'start'", "start = [X, Y], or an S in the map")
