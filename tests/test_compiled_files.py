@@ -480,7 +480,7 @@ def test_npz_needs_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
 def test_sadsl_schema_prints_the_shipped_schema(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["schema", "compiled"]) == 0
     assert capsys.readouterr().out == schema_text("compiled")
-    assert main(["schema", "task"]) == 2  # the registry decides what exists
+    assert main(["schema", "nosuch"]) == 2  # the registry decides what exists
     jsonschema.Draft202012Validator.check_schema(schema("compiled"))
 
 

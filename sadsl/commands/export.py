@@ -14,7 +14,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser(
         "export", help="write a spec's automaton for other tools (HOA v1, e.g. for Spot)"
     )
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("spec", metavar="SPEC", help="the .sa spec file to export")
     p.add_argument(
         "--format",
         choices=["hoa"],

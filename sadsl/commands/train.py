@@ -33,7 +33,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="override the task's episode budget (the same as --set train.episodes=N)",
     )
     add_overrides(p)
-    p.add_argument("--engine", choices=["numba", "python"], default="numba")
+    p.add_argument(
+        "--engine",
+        choices=["numba", "python"],
+        default="numba",
+        help="the learning engine (python: the reference, bit-identical and slower)",
+    )
     p.add_argument(
         "--out",
         default="runs",

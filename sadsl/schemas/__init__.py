@@ -21,6 +21,7 @@ __all__ = ["SCHEMAS", "schema", "schema_names", "schema_text"]
 #: name -> (file, one-line description)
 SCHEMAS: dict[str, tuple[str, str]] = {
     "compiled": ("compiled.schema.json", "the compiled format (sadsl compile -o OUT.json)"),
+    "task": ("task.schema.json", "task files (TOML, docs/tasks.md)"),
 }
 
 

@@ -179,6 +179,7 @@ class GridWorld:
 
     def to_mdp(self) -> FiniteMDP:
         """The grid as a :class:`FiniteMDP`: cells are states, labels ``x`` and ``y``."""
+        check_grid_size(self.size)
         n = self.n_cells
         cells = np.arange(n)
         return finite_mdp(
