@@ -8,6 +8,7 @@ with its exact expected outcome.
 from __future__ import annotations
 
 import json
+import re
 import time
 import tomllib
 from pathlib import Path
@@ -542,3 +543,14 @@ def test_the_loader_is_at_least_as_strict_as_the_schema(
     data = tomllib.loads(patched(old, new))
     if not VALIDATOR.is_valid(data):
         assert problems(patched(old, new))
+
+
+def test_every_task_code_is_documented() -> None:
+    """Every T and W4 code the RL and command layers emit has a row in docs/errors.md."""
+    catalogue = (ROOT / "docs" / "errors.md").read_text(encoding="utf-8")
+    emitted: set[str] = set()
+    for path in (ROOT / "sadsl").rglob("*.py"):
+        emitted.update(re.findall(r'"(T0\d\d|W4\d\d)"', path.read_text(encoding="utf-8")))
+    assert {"T020", "T021", "W401"} <= emitted
+    missing = sorted(c for c in emitted if f"| {c} |" not in catalogue)
+    assert not missing, missing
