@@ -554,3 +554,24 @@ def test_every_task_code_is_documented() -> None:
     assert {"T020", "T021", "W401"} <= emitted
     missing = sorted(c for c in emitted if f"| {c} |" not in catalogue)
     assert not missing, missing
+
+
+def test_an_unknown_section_from_the_command_line_points_at_the_argument(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["solve", "reach", "--set", "trian.episodes=5"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("<command line>:1:1: error: [trian]: unknown section [T002]")
+    assert "hint: did you mean [train]?" in err
+
+
+@pytest.mark.parametrize("command", ["solve", "train", "export", "schema"])
+def test_task_commands_document_every_option(command: str) -> None:
+    import argparse
+
+    from sadsl.cli import build_parser
+
+    (sub,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    parser = sub.choices[command]
+    for action in parser._actions:
+        assert action.help, f"{command}: {action.option_strings or action.dest} has no help"

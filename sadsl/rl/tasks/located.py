@@ -86,6 +86,9 @@ class Errors:
         hint: str | None,
     ) -> Diagnostic:
         override = self.overridden.get((section or "", key or ""))
+        if override is None and key is None and self.where.span(section) is None:
+            # a section that only an override names (--set foo.bar=1): point at it
+            override = next((o for o in self.overridden.values() if o.section == section), None)
         span = (
             (override.span() if override is not None else None)
             or self.where.span(section, key)
