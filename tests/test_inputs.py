@@ -180,7 +180,7 @@ CORPUS = [
         "episodes = 10",
         'time_in_state = "yes"',
         "T004",
-        "[train] time_in_state: must be true or false, got 'yes'",
+        "[train] time_in_state: must be true, false or \"auto\", got 'yes'",
     ),
     (
         "episodes = 10",
@@ -575,3 +575,19 @@ def test_task_commands_document_every_option(command: str) -> None:
     parser = sub.choices[command]
     for action in parser._actions:
         assert action.help, f"{command}: {action.option_strings or action.dest} has no help"
+
+
+def test_the_schema_accepts_the_learner_options() -> None:
+    text = GOOD.replace(
+        "discount = 1.0",
+        'learner = "double"\ntime_in_state = "auto"\n'
+        'learning_rate = { schedule = "visits", omega = 0.6, floor = 0.001 }\n'
+        'epsilon = { schedule = "glie", c = 5.0 }',
+    )
+    VALIDATOR.validate(tomllib.loads(text))
+    assert parse_task(text, "t.toml", base=SPECS).train.learner == "double"
+    bad = text.replace("omega = 0.6", "omega = 0.5")
+    assert not VALIDATOR.is_valid(tomllib.loads(bad))
+    assert problems(bad) == [
+        ("T005", "[train] learning_rate: omega must be in (0.5, 1], got 0.5", 14)
+    ]

@@ -26,11 +26,19 @@ _ROW_EXTRA = 8 + 8 + 2 + 2  # per Q row: its maximum, tie count, first maximum, 
 
 
 def run_bytes(
-    states: int, actions: int, horizon: int, time_in_state: bool, episodes: int, rollouts: int
+    states: int,
+    actions: int,
+    horizon: int,
+    time_in_state: bool,
+    episodes: int,
+    rollouts: int,
+    tables: int = 1,
 ) -> int:
-    """Bytes of a run's Q table and random blocks (product ``states`` x ``actions``)."""
+    """Bytes of a run's Q table and random blocks (product ``states`` x ``actions``);
+    ``tables``: tables of that size (Double Q-learning keeps two, per-pair step sizes a
+    table of visit counts)."""
     rows = states * (horizon if time_in_state else 1)
-    q = rows * (actions * 8 + _ROW_EXTRA)
+    q = rows * (tables * actions * 8 + _ROW_EXTRA)
     return q + min(episodes, _BLOCK) * horizon * 3 * 8 + rollouts * horizon * 8
 
 
@@ -42,9 +50,11 @@ def check_run_memory(
     time_in_state: bool,
     episodes: int,
     rollouts: int,
+    *,
+    tables: int = 1,
 ) -> None:
     """Raise :class:`~sadsl.errors.TaskError` (T021) if the run would need too much memory."""
-    need = run_bytes(states, actions, horizon, time_in_state, episodes, rollouts)
+    need = run_bytes(states, actions, horizon, time_in_state, episodes, rollouts, tables)
     if need <= RUN_MEMORY_LIMIT:
         return
     tis = " with time in the state" if time_in_state else ""

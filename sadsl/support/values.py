@@ -105,20 +105,23 @@ def _task_arg(what: str | None) -> Arg:
     return Arg(what or "", type_code=TASK_CODES[0], value_code=TASK_CODES[1])
 
 
-def _report(problems: Reporter, key: str, exc: SadslError) -> None:
-    for d in exc.diagnostics:
-        problems.add(d.code, key, d.message.strip(), d.hint)
-
-
 def collect(
-    problems: Reporter, key: str, value: object, bounds: Bounds, *, what: str | None = None
+    problems: Reporter,
+    key: str,
+    value: object,
+    bounds: Bounds,
+    *,
+    what: str | None = None,
+    hint: str | None = None,
 ) -> Any | None:
     """``value`` checked against ``bounds``, or None after reporting the problem at ``key``
-    (``what`` names a part of the key's value, e.g. ``"floor"`` of ``learning_rate``)."""
+    (``what`` names a part of the key's value, e.g. ``"floor"`` of ``learning_rate``;
+    ``hint`` replaces the hint, which otherwise gives the range)."""
     try:
         return bounds.check(_task_arg(what), value)
     except SadslError as exc:
-        _report(problems, key, exc)
+        for d in exc.diagnostics:
+            problems.add(d.code, key, d.message.strip(), hint or d.hint)
         return None
 
 
