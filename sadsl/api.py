@@ -86,25 +86,40 @@ def load_task(task: str | Path, overrides: Mapping[str, Any] | Iterable[Override
     """
     from .rl.tasks import find_task, read_task
 
-    return read_task(find_task(task), load, _overrides(overrides))
+    path = check_path(arg("sadsl.load_task", "task"), task)
+    return read_task(find_task(path), load, _overrides(overrides))
 
 
-def _overrides(given: Mapping[str, Any] | Iterable[Override]) -> tuple[Override, ...]:
+def _overrides(given: object) -> tuple[Override, ...]:
     from .rl.tasks.located import Override
 
+    a = arg("sadsl.load_task", "overrides")
+    example = 'e.g. {"env.slip": 0.2, "train.episodes": 50}'
     if isinstance(given, Mapping):
-        return tuple(Override(str(k), v) for k, v in given.items())
-    out = tuple(given)
-    for o in out:
-        if not isinstance(o, Override):
-            raise TypeError(f"overrides must be a mapping or Override objects, got {o!r}")
-    return out
+        out = []
+        for key, value in given.items():
+            check_instance(a, key, str, "a mapping with SECTION.KEY strings as keys", example)
+            try:
+                out.append(Override(key, value))
+            except ValueError:
+                raise a.value_problem(f"has the key {key!r}, not SECTION.KEY", example) from None
+        return tuple(out)
+    if isinstance(given, str | bytes) or not isinstance(given, Iterable):
+        raise a.type_problem("a mapping (or Override objects)", given, example)
+    items = tuple(given)
+    for o in items:
+        check_instance(a, o, Override, "a mapping (or Override objects)", example)
+    return items
 
 
 def parse_task(text: str, filename: str = "<task>", *, base: str | Path | None = None) -> Task:
     """Validate task-file text; the spec path is relative to ``base``."""
     from .rl.tasks import parse_task as _parse_task
 
+    check_instance(arg("sadsl.parse_task", "text"), text, str, "a str")
+    check_instance(arg("sadsl.parse_task", "filename"), filename, str, "a str")
+    if base is not None:
+        check_path(arg("sadsl.parse_task", "base"), base)
     return _parse_task(
         text, filename, base=Path(base) if base is not None else None, load_spec=load
     )
@@ -123,7 +138,9 @@ def make_task(
     (:func:`sadsl.finite_mdp`); ``options``: ``metric``, ``region_distance``."""
     from .rl.tasks import make_task as _make_task
 
-    parsed = spec if isinstance(spec, Spec) else load(spec)
+    parsed = (
+        spec if isinstance(spec, Spec) else load(check_path(arg("sadsl.make_task", "spec"), spec))
+    )
     return _make_task(parsed, mdp, horizon, train=train, name=name, **options)
 
 
@@ -133,5 +150,7 @@ def solve(task: Task | str | Path) -> Solution:
     from .rl.product import build_product
     from .rl.tasks import Task
 
+    what = "a Task, a task file or a bundled task's name"
+    check_instance(arg("sadsl.solve", "task"), task, (Task, str, os.PathLike), what)
     loaded = task if isinstance(task, Task) else load_task(task)
     return solve_product(build_product(loaded))

@@ -12,6 +12,7 @@ import re
 import time
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import jsonschema
 import numpy as np
@@ -591,3 +592,49 @@ def test_the_schema_accepts_the_learner_options() -> None:
     assert problems(bad) == [
         ("T005", "[train] learning_rate: omega must be in (0.5, 1], got 0.5", 14)
     ]
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "message"),
+    [
+        (
+            lambda: sadsl.load_task(None),
+            ArgumentTypeError,
+            "load_task: argument 'task' must be a path",
+        ),
+        (
+            lambda: sadsl.load_task("reach", 5),
+            ArgumentTypeError,
+            "argument 'overrides' must be a mapping",
+        ),
+        (lambda: sadsl.load_task("reach", "env.slip=1"), ArgumentTypeError, "must be a mapping"),
+        (
+            lambda: sadsl.load_task("reach", {"slip": 1}),
+            ArgumentValueError,
+            "has the key 'slip', not SECTION.KEY",
+        ),
+        (
+            lambda: sadsl.load_task("reach", {3: 1}),
+            ArgumentTypeError,
+            "SECTION.KEY strings as keys",
+        ),
+        (
+            lambda: sadsl.solve(None),
+            ArgumentTypeError,
+            "sadsl.solve: argument 'task' must be a Task",
+        ),
+        (
+            lambda: sadsl.make_task(REACH.spec, None, 5),
+            ArgumentTypeError,
+            "argument 'mdp' must be a FiniteMDP",
+        ),
+        (
+            lambda: sadsl.api.parse_task(None),
+            ArgumentTypeError,
+            "parse_task: argument 'text' must be a str",
+        ),
+    ],
+)
+def test_task_functions_check_their_arguments(call: Any, error: type, message: str) -> None:
+    with pytest.raises(error, match=re.escape(message)):
+        call()

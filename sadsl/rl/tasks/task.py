@@ -20,7 +20,7 @@ from ...compile import CompiledSpec, compile_spec
 from ...errors import Diagnostic, TaskError
 from ...ir import Spec
 from ...regions import Metric
-from ...support.arguments import Arg
+from ...support.arguments import Arg, arg, check_instance
 from ...support.values import HORIZON, TASK_CODES
 from ..envs.mdp import FiniteMDP
 from .config import TrainConfig
@@ -153,8 +153,9 @@ def make_task(
     Raises :class:`~sadsl.errors.TaskError` when the spec reads a variable the MDP does
     not label, or a label's values fall outside the variable's domain.
     """
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP (see sadsl.finite_mdp), got {type(mdp)!r}")
+    check_instance(
+        arg("sadsl.make_task", "mdp"), mdp, FiniteMDP, "a FiniteMDP", "build one: sadsl.finite_mdp"
+    )
     steps = HORIZON.check(_HORIZON_ARG, horizon)
     task = Task(name, spec, mdp, steps, train or TrainConfig(), metric, region_distance)
     problems = label_problems(task.compiled, mdp)
