@@ -28,9 +28,15 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--seed", type=bounded(SEED), default=0, help="the run's seed (a non-negative integer)"
     )
     p.add_argument(
+        "--configuration",
+        metavar="NAME",
+        help="train under the task's configuration NAME (default: its [train] table)",
+    )
+    p.add_argument(
         "--episodes",
         metavar="N",
-        help="override the task's episode budget (the same as --set train.episodes=N)",
+        help="override the task's episode budget (the same as --set train.episodes=N; "
+        "with --configuration, the configuration's budget too)",
     )
     add_overrides(p)
     p.add_argument(
@@ -50,12 +56,20 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
     from ..experiments.progress import Progress
     from ..experiments.run import run_dir_name, train, write_run
     from ..experiments.work import run_work
     from ..rl.product import build_product
 
     task = load_task_args(args, {"episodes": ("--episodes", "train.episodes")})
+    base = task.train.name
+    if args.configuration is not None:
+        budget = task.train.episodes  # --episodes (validated) also sets the configuration's
+        task = task.configured(args.configuration)
+        if args.episodes is not None:
+            task = dataclasses.replace(task, train=dataclasses.replace(task.train, episodes=budget))
     episodes = task.train.episodes
     product = build_product(task)
     cfg = task.train
@@ -89,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
         )
     finally:
         progress.close()
-    out = write_run(record, Path(args.out) / run_dir_name(task.name, args.method, args.seed))
+    conf = "" if task.train.name == base else task.train.name
+    out = write_run(record, Path(args.out) / run_dir_name(task.name, args.method, args.seed, conf))
     s = record.summary()
     lines = [
         f"{task.name} / {args.method} / seed {args.seed}: final exact acceptance "
