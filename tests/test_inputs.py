@@ -640,3 +640,10 @@ def test_the_schema_accepts_the_learner_options() -> None:
 def test_task_functions_check_their_arguments(call: Any, error: type, message: str) -> None:
     with pytest.raises(error, match=re.escape(message)):
         call()
+
+
+def test_episodes_also_sets_a_configurations_budget(tmp_path: Path) -> None:
+    argv = ["train", "reach", "--configuration", "paper", "--episodes", "3", "--quiet"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    record = json.loads((tmp_path / "reach__symbolic__0__paper" / "run.json").read_text())
+    assert record["episodes"] == 3 and record["overrides"] == {"train.episodes": 3}
