@@ -29,6 +29,7 @@ from sadsl.errors import SadslError  # noqa: E402
 from sadsl.gym import (  # noqa: E402
     TASK_IDS,
     GridWorldEnv,
+    GymArgumentError,
     SpecWrapper,
     TaskEnv,
     ValuationError,
@@ -69,6 +70,7 @@ def lake_valuation(s: Any) -> dict[str, int]:
 
 
 def frozen_lake(**kwargs: Any) -> SpecWrapper:
+    kwargs.setdefault("gamma", 0.99)
     return SpecWrapper(
         gym.make("FrozenLake-v1"), sadsl.parse(FROZEN_LAKE), valuation=lake_valuation, **kwargs
     )
@@ -107,22 +109,41 @@ def room_valuation(obs: Any) -> dict[str, float]:
     return {"temp": float(obs[0]), "humidity": float(obs[1])}
 
 
-def thermostat(**kwargs: Any) -> SpecWrapper:
+def thermostat(timeout: str = "truncate", **kwargs: Any) -> SpecWrapper:
     env = gym.wrappers.TimeLimit(Room(**kwargs), 40)
-    return SpecWrapper(env, SPECS / "examples" / "thermostat.sa", valuation=room_valuation)
+    return SpecWrapper(
+        env,
+        SPECS / "examples" / "thermostat.sa",
+        valuation=room_valuation,
+        gamma=1.0,
+        timeout=timeout,
+    )
 
 
 # -- 1. Gymnasium's checker -----------------------------------------------------------------
 
 
+@pytest.mark.parametrize("timeout", ["truncate", "terminate"])
 @pytest.mark.parametrize("name", TASKS)
-def test_registered_ids_pass_check_env(name: str) -> None:
-    env = gym.make(TASK_IDS[name])
-    check_env(env)
+def test_registered_ids_pass_check_env(name: str, timeout: str) -> None:
+    env = gym.make(TASK_IDS[name], gamma=0.99, timeout=timeout, render_mode="ansi")
+    check_env(env)  # re-made from its spec with every render mode, rgb_array too
     check_env(env.unwrapped)
-    assert env.spec.max_episode_steps == load_task(SPECS / f"{name}.toml").horizon
+    horizon = load_task(SPECS / f"{name}.toml").horizon
+    assert env.get_wrapper_attr("horizon") == horizon
     assert isinstance(env.unwrapped, TaskEnv)
-    check_env(gym.make(TASK_IDS[name], flatten=True, reward="lavaei", observation="labels"))
+    flat = gym.make(
+        TASK_IDS[name],
+        gamma=1.0,
+        timeout=timeout,
+        flatten=True,
+        reward="lavaei",
+        observation="labels",
+    )
+    check_env(flat)
+    times = horizon + 1 if timeout == "terminate" else 1
+    n_locations = flat.unwrapped.compiled.n_locations
+    assert flat.observation_space.n == times * n_locations * flat.unwrapped.mdp.n_states
 
 
 def test_wrapper_passes_check_env_on_other_envs() -> None:
@@ -139,9 +160,12 @@ def test_spec_of_a_wrapped_env_recreates_it() -> None:
     again = gym.make(env.spec)
     assert isinstance(again, SpecWrapper) and again.shaping.method == "lavaei"
     assert again.reset(seed=3) == env.reset(seed=3)
-    made = gym.make("sadsl/Reach-v0", reward="sparse", max_episode_steps=7)
+    made = gym.make("sadsl/Reach-v0", gamma=0.9, reward="sparse", horizon=7)
     remade = gym.make(made.spec)
-    assert remade.spec.max_episode_steps == 7 and remade.shaping.method == "sparse"
+    shaping = remade.get_wrapper_attr("shaping")
+    assert remade.get_wrapper_attr("horizon") == 7 and shaping.method == "sparse"
+    assert shaping.discount == 0.9 and remade.spec.additional_wrappers == ()
+    assert rollout(remade, 2) == rollout(made, 2)
 
 
 def test_registration_is_idempotent() -> None:
@@ -169,8 +193,8 @@ def rollout(env: Any, seed: int, steps: int = 60) -> list[Any]:
 @pytest.mark.parametrize(
     "make",
     [
-        lambda: gym.make("sadsl/Sequential-v0"),
-        lambda: gym.make("sadsl/Recurrence-v0", flatten=True),
+        lambda: gym.make("sadsl/Sequential-v0", gamma=0.99),
+        lambda: gym.make("sadsl/Recurrence-v0", gamma=1.0, flatten=True, timeout="terminate"),
         lambda: thermostat(noise=1.0),
     ],
     ids=["sequential", "recurrence", "thermostat"],
@@ -210,38 +234,66 @@ VARIANTS: list[dict[str, Any]] = [
 ]
 
 
+@pytest.mark.parametrize("timeout", ["terminate", "truncate"])
 @pytest.mark.parametrize("variant", VARIANTS, ids=["default", "reject", "tor", "gamma"])
 @pytest.mark.parametrize("method", ["sparse", "symbolic", "lavaei"])
 @pytest.mark.parametrize("name", TASKS)
-def test_rewards_equal_the_backend_tables(name: str, method: str, variant: dict[str, Any]) -> None:
+def test_rewards_equal_the_backend_tables(
+    name: str, method: str, variant: dict[str, Any], timeout: str
+) -> None:
+    """``terminate``: the backend's finite-horizon rewards (the time-out ends with P_fail);
+    ``truncate``: the same except at the time-out, where ``P' = P(s', q')``."""
     task = load_task(SPECS / f"{name}.toml")
     product = build_product(task)
-    tables = reward_tables(product, method, dataclasses.replace(task.train, **variant))
+    train = dataclasses.replace(task.train, **variant)
+    tables = reward_tables(product, method, train)
     horizon = min(task.horizon, 80)  # a shorter limit is seen by the shaping too
+    objective = {k: v for k, v in variant.items() if k != "discount"}
     env = gym.make(
-        TASK_IDS[name], flatten=True, reward=method, max_episode_steps=horizon, **variant
+        TASK_IDS[name],
+        flatten=True,
+        reward=method,
+        horizon=horizon,
+        gamma=train.discount,
+        timeout=timeout,
+        **objective,
     )
     acc, rej = product.is_accepting, product.is_rejecting
     tor = variant.get("terminate_on_reject", False)
     pot = product.potential
+    n = product.n_states
+    times = horizon + 1 if timeout == "terminate" else 1
+    assert env.observation_space.n == times * n
     rng = np.random.default_rng(zlib.crc32(f"{name}-{method}".encode()))
     endings = set()
     for episode in range(8):
-        s, info = env.reset(seed=episode)
-        assert s == int(product.starts[0]) and info["accepted_at_reset"] is False
+        obs, info = env.reset(seed=episode)
+        s = obs % n
+        assert obs == int(product.starts[0]) and info["accepted_at_reset"] is False
         for t in range(horizon):
             if rng.random() < 0.2:  # mostly downhill on Phi (it accepts), sometimes random
                 a = int(rng.integers(9))
             else:
                 a = int(np.argmin(pot[product.next_state[s, :, 0]]))
-            s2, r, term, trunc, info = env.step(a)
+            obs, r, term, trunc, info = env.step(a)
+            s2 = obs % n
+            assert (
+                obs // n
+                == (t + 1 if timeout == "terminate" else 0)
+                == info["time"] - (timeout != "terminate") * (t + 1)
+            )
             assert s2 in product.next_state[s, a]
-            assert term == bool(acc[s2] or (tor and rej[s2]))
-            assert trunc == (t == horizon - 1)
+            timed_out = t == horizon - 1
+            ends = bool(acc[s2] or (tor and rej[s2]))
+            if timeout == "terminate":
+                assert term == (ends or timed_out) and not trunc
+            else:
+                assert term == ends and trunc == timed_out
             entered = bool(acc[s2] and not acc[s])
-            assert r == pytest.approx(tables.reward(s, s2, entered, term or trunc), abs=1e-12)
+            assert r == pytest.approx(tables.reward(s, s2, entered, term), abs=1e-12)
             assert info["phi"] == pot[s2] and info["is_success"] == acc[s2]
             assert info["location_index"] == s2 // product.n_env_states
+            assert info["potential"] == tables.potential[s2]
             s = s2
             if term or trunc:
                 endings.add("accepted" if acc[s2] else "failed")
@@ -259,7 +311,12 @@ def test_dense_tables_and_exact_evaluation_agree(name: str) -> None:
     assert dense.dense and not exact.dense
     for method in ("symbolic", "lavaei"):
         a, b = (
-            SpecWrapper(gym.wrappers.TimeLimit(GridWorldEnv(grid_of(task)), 120), c, reward=method)
+            SpecWrapper(
+                gym.wrappers.TimeLimit(GridWorldEnv(grid_of(task)), 120),
+                c,
+                reward=method,
+                gamma=0.99,
+            )
             for c in (dense, exact)
         )
         assert rollout(a, 1, 300) == rollout(b, 1, 300)
@@ -290,28 +347,51 @@ def test_real_variables_use_exact_phi() -> None:
     assert total == 50 + phi0
 
 
-def test_a_time_out_is_a_failed_termination() -> None:
-    env = thermostat()  # TimeLimit(40) inside the wrapper
+def test_a_time_out_truncates_or_terminates() -> None:
+    env = thermostat()  # TimeLimit(40) inside the wrapper; timeout="truncate"
     _, info = env.reset(seed=0)
     for _ in range(40):
-        _, r, term, trunc, info = env.step(Room.IDLE)
-    assert trunc and not term and r == info["phi"] == 4.5  # P' = P_fail = 0
+        obs, r, term, trunc, info = env.step(Room.IDLE)
+        assert r == 0.0  # standing still: R + Phi(x) - gamma Phi(x') = 0 with gamma = 1
+    assert trunc and not term and info["phi"] == info["potential"] == 4.5 and info["time"] == 40
+    assert "time" not in obs
+    env = thermostat("terminate")
+    env.reset(seed=0)
+    for t in range(40):
+        obs, r, term, trunc, info = env.step(Room.IDLE)
+        assert obs["time"] == t + 1
+    assert term and not trunc and r == info["phi"] == 4.5  # P' = P_fail = 0
     env = SpecWrapper(
         gym.wrappers.TimeLimit(Room(), 3),
         SPECS / "examples" / "thermostat.sa",
         valuation=room_valuation,
         failure_potential="reject",
+        gamma=1.0,
+        timeout="terminate",
     )
     env.reset(seed=0)
     rewards = [env.step(Room.IDLE)[1] for _ in range(3)]
     assert rewards == [0.0, 0.0, 4.5 - env.compiled.phi_rej]
+    # horizon= without a TimeLimit: the wrapper ends the episode itself
+    own = SpecWrapper(
+        Room(),
+        SPECS / "examples" / "thermostat.sa",
+        valuation=room_valuation,
+        gamma=0.5,
+        horizon=2,
+    )
+    own.reset(seed=0)
+    assert [own.step(Room.IDLE)[1:4] for _ in range(2)] == [
+        (4.5 - 0.5 * 4.5, False, False),
+        (4.5 - 0.5 * 4.5, False, True),
+    ]
 
 
 def test_reset_that_already_accepts_is_reported() -> None:
     grid = GridWorld((6, 6), (5, 5), 0.1)
     spec = sadsl.load(SPECS / "reach.sa")
     for method in ("sparse", "symbolic", "lavaei"):
-        env = SpecWrapper(GridWorldEnv(grid), spec, reward=method)
+        env = SpecWrapper(GridWorldEnv(grid), spec, reward=method, gamma=1.0)
         _, info = env.reset(seed=0)
         assert info["accepted_at_reset"] and info["is_success"]
         _, r, term, _, info = env.step(8)
@@ -340,7 +420,9 @@ def test_reset_that_already_accepts_is_reported() -> None:
     ids=["not-a-dict", "missing", "extra", "string", "nan", "fraction", "above", "below"],
 )
 def test_bad_valuations_name_the_variable(valuation: Any, code: str, message: str) -> None:
-    env = SpecWrapper(gym.make("FrozenLake-v1"), sadsl.parse(FROZEN_LAKE), valuation=valuation)
+    env = SpecWrapper(
+        gym.make("FrozenLake-v1"), sadsl.parse(FROZEN_LAKE), valuation=valuation, gamma=1.0
+    )
     with pytest.raises(ValuationError) as err:
         env.reset(seed=0)
     assert isinstance(err.value, SadslError) and isinstance(err.value, ValueError)
@@ -351,40 +433,110 @@ def test_bad_valuations_name_the_variable(valuation: Any, code: str, message: st
 
 def test_bad_valuations_list_every_problem_and_real_bounds_are_exact() -> None:
     spec = SPECS / "examples" / "thermostat.sa"
-    env = SpecWrapper(Room(), spec, valuation=lambda o: {"temp": 31.0, "humidty": 5.0})
+    env = SpecWrapper(Room(), spec, valuation=lambda o: {"temp": 31.0, "humidty": 5.0}, gamma=1)
     with pytest.raises(ValuationError) as err:
         env.reset(seed=0)
     codes = [d.code for d in err.value.diagnostics]
     assert codes == ["G002", "G003", "G006"]
     assert "did you mean 'humidity'?" in str(err.value)
-    edge = SpecWrapper(Room(temp=10.0, humidity=100.0), spec, valuation=room_valuation)
+    edge = SpecWrapper(Room(temp=10.0, humidity=100.0), spec, valuation=room_valuation, gamma=1)
     assert edge.reset(seed=0)[1]["location"] == "cold"  # on the closed bounds: inside
-    below = SpecWrapper(Room(), spec, valuation=lambda o: {"temp": 10 - 1e-12, "humidity": 0.0})
+    below = SpecWrapper(
+        Room(), spec, valuation=lambda o: {"temp": 10 - 1e-12, "humidity": 0.0}, gamma=1
+    )
     with pytest.raises(ValuationError, match=r"'temp' = 9\.999999999999 is outside"):
         below.reset(seed=0)
 
 
-def test_construction_errors_are_clear() -> None:
-    spec = sadsl.parse(FROZEN_LAKE)
-    thermostat_sa = SPECS / "examples" / "thermostat.sa"
-    with pytest.raises(ValueError, match="flatten=True needs a Discrete or 1-D MultiDiscrete"):
-        SpecWrapper(Room(), thermostat_sa, valuation=room_valuation, flatten=True)
-    with pytest.raises(
-        ValueError, match="unknown reward 'shaped': use one of symbolic, sparse, lavaei"
-    ):
-        frozen_lake(reward="shaped")
-    with pytest.raises(ValueError, match="'taumdp' is not a shaping"):
-        frozen_lake(reward="taumdp")
-    with pytest.raises(ValueError, match='failure_potential must be "zero" or "reject"'):
-        frozen_lake(failure_potential="never")
-    with pytest.raises(ValueError, match=r"discount must be a number in \[0.0, 1.0\]"):
-        frozen_lake(discount=1.5)
-    with pytest.raises(TypeError, match="needs valuation=fn"):
-        SpecWrapper(gym.make("FrozenLake-v1"), spec)
-    with pytest.raises(TypeError, match=r"unknown keyword.* revard"):
-        gym.make("sadsl/Reach-v0", revard="sparse")
+def code_of(exc: pytest.ExceptionInfo[Any]) -> list[str]:
+    assert isinstance(exc.value, GymArgumentError)
+    assert isinstance(exc.value, ValueError)
+    return [d.code for d in exc.value.diagnostics]
+
+
+@pytest.mark.parametrize(
+    ("make", "code", "fragment"),
+    [
+        (lambda: frozen_lake(gamma=None), "G007", "the shaping needs gamma="),
+        (lambda: gym.make("sadsl/Reach-v0"), "G007", "SB3, CleanRL and RLlib use 0.99"),
+        (lambda: frozen_lake(gamma=1.5), "G007", "gamma must be a number in [0, 1], got 1.5"),
+        (lambda: frozen_lake(gamma=True), "G007", "got True"),
+        (lambda: frozen_lake(timeout="never"), "G008", "'truncate', 'terminate', got 'never'"),
+        (
+            lambda: SpecWrapper(
+                Room(),
+                SPECS / "examples" / "thermostat.sa",
+                gamma=1.0,
+                valuation=room_valuation,
+                timeout="terminate",
+            ),
+            "G009",
+            "has no TimeLimit",
+        ),
+        (lambda: frozen_lake(horizon=0), "G009", "horizon must be a positive integer"),
+        (
+            lambda: frozen_lake(timeout="terminate", observe_time=False),
+            "G010",
+            "needs the time in the observation",
+        ),
+        (
+            lambda: gym.make("sadsl/Reach-v0", gamma=1.0, render_mode="human"),
+            "G011",
+            "render_mode must be None or one of 'rgb_array', 'ansi', got 'human'",
+        ),
+        (
+            lambda: gym.make("sadsl/Reach-v0", gamma=1.0, revard="sparse"),
+            "G013",
+            "unknown keyword(s) revard",
+        ),
+        (
+            lambda: gym.make("sadsl/Reach-v0", gamma=1.0, discount=0.9),
+            "G013",
+            "'discount' is now gamma=",
+        ),
+        (
+            lambda: gym.make("sadsl/Reach-v0", gamma=1.0, reward="shaped"),
+            "G014",
+            "unknown reward 'shaped'",
+        ),
+        (lambda: frozen_lake(reward="taumdp"), "G014", "'taumdp' is not a shaping"),
+        (lambda: frozen_lake(failure_potential="never"), "G015", '"zero" or "reject"'),
+        (
+            lambda: SpecWrapper(
+                Room(),
+                SPECS / "examples" / "thermostat.sa",
+                gamma=1.0,
+                valuation=room_valuation,
+                flatten=True,
+            ),
+            "G016",
+            "flatten=True needs a Discrete or 1-D MultiDiscrete",
+        ),
+        (
+            lambda: SpecWrapper(gym.make("FrozenLake-v1"), sadsl.parse(FROZEN_LAKE), gamma=1.0),
+            "G017",
+            "needs valuation=fn",
+        ),
+        (
+            lambda: gym.make("sadsl/Reach-v0", gamma=1.0, observation="xy"),
+            "G018",
+            "observation must be 'state' or 'labels'",
+        ),
+    ],
+)
+def test_construction_errors_are_clear(make: Callable[[], Any], code: str, fragment: str) -> None:
+    with pytest.raises(GymArgumentError) as err:
+        make()
+    assert code_of(err) == [code]
+    assert fragment in str(err.value) and "Traceback" not in str(err.value)
+
+
+def test_bad_constants_are_listed_together_and_unknown_tasks_named() -> None:
+    with pytest.raises(GymArgumentError) as err:
+        frozen_lake(d_max=-1.0, kappa="x", failure_potential="never")
+    assert code_of(err) == ["G015", "G015", "G015"]
     with pytest.raises(SadslError, match="no task file 'nosuch'"):
-        TaskEnv("nosuch")
+        TaskEnv("nosuch", gamma=1.0)
 
 
 # -- 6. gymnasium stays optional ------------------------------------------------------------
@@ -436,7 +588,7 @@ def test_import_sadsl_does_not_import_gymnasium() -> None:
 
 
 def test_module_doctests() -> None:
-    from sadsl.gym import shaping, valuation
+    from sadsl.gym import options, shaping, valuation
 
-    for module in (shaping, valuation):
+    for module in (options, shaping, valuation):
         assert doctest.testmod(module).failed == 0

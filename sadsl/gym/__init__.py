@@ -1,11 +1,14 @@
 """Gymnasium integration: any Gymnasium env plus a ``.sa`` spec is a shaped product env.
 
 * :class:`SpecWrapper` runs a spec's automaton beside an environment (SEMANTICS.md 6): the
-  observation gains the automaton location, the reward is the chosen shaping (SEMANTICS.md
-  D4.1-D4.3 with the terminal rule of 5.3) and acceptance terminates the episode.
-* :class:`GridWorldEnv` is the paper's slippery grid world as a Gymnasium env, and the
-  paper's four tasks are registered as ``sadsl/Reach-v0``, ``sadsl/Recurrence-v0``,
-  ``sadsl/Sequential-v0`` and ``sadsl/Branching-v0`` when this module is imported.
+  observation gains the automaton location (and optionally the time), the reward is the
+  chosen shaping with the learner's ``gamma`` (SEMANTICS.md D4.1-D4.3), acceptance
+  terminates the episode, and the time-out truncates (``timeout="truncate"``) or
+  terminates with the failure potential (``"terminate"``, SEMANTICS.md 5.3).
+* :class:`FiniteMDPEnv` / :class:`GridWorldEnv` step finite MDPs; the paper's four tasks are
+  registered as ``sadsl/Reach-v0``, ``sadsl/Recurrence-v0``, ``sadsl/Sequential-v0`` and
+  ``sadsl/Branching-v0`` when this module is imported, with a numpy vector env
+  (:class:`SpecVectorEnv`) as their ``vector_entry_point``.
 
 Gymnasium is an optional dependency (``pip install 'sadsl[gym]'``); ``import sadsl`` never
 imports this package.  See docs/gymnasium.md.
@@ -27,22 +30,29 @@ from .envs import (
     TaskEnv,
     TaskSpecWrapper,
     find_task,
+    make_task_env,
     register_tasks,
 )
+from .options import GymArgumentError
 from .shaping import Shaping, shaping_method_names
 from .valuation import ValuationError
+from .vector import SpecVectorEnv, TaskVectorEnv
 from .wrapper import SpecWrapper
 
 __all__ = [
     "TASK_IDS",
     "FiniteMDPEnv",
     "GridWorldEnv",
+    "GymArgumentError",
     "Shaping",
+    "SpecVectorEnv",
     "SpecWrapper",
     "TaskEnv",
     "TaskSpecWrapper",
+    "TaskVectorEnv",
     "ValuationError",
     "find_task",
+    "make_task_env",
     "register_tasks",
     "shaping_method_names",
 ]

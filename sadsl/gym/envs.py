@@ -5,17 +5,16 @@
 ``Discrete``) or its integer labels (``"labels"``, ``MultiDiscrete`` over each label's
 range); outcomes and start states are drawn from the env's ``np_random`` against the
 same cumulative probabilities the backend's learners use; entering a terminal state of
-the MDP terminates.  The env has no reward of its own: the objective is a spec.
-:class:`GridWorldEnv` is the paper's grid world with its ASCII map as ``"ansi"`` render.
+the MDP terminates.  The env has no reward of its own: the objective is a spec.  Render
+modes ``"rgb_array"`` and ``"ansi"`` draw the map (:mod:`sadsl.gym.render`).
 
 ``import sadsl.gym`` registers ``sadsl/Reach-v0``, ``sadsl/Recurrence-v0``,
-``sadsl/Sequential-v0`` and ``sadsl/Branching-v0`` (specs/*.toml) with the task's horizon
-as ``max_episode_steps``.  ``gym.make`` builds
-``TaskSpecWrapper(TimeLimit(TaskEnv(task)))``: the spec wrapper is an
-``EnvSpec.additional_wrappers`` entry, applied *outside* the time limit, so the time-out is
-a failed termination for the potential (SEMANTICS.md 5.3), also when
-``max_episode_steps`` is overridden.  The objective settings are ``gym.make`` keywords
-(``reward="sparse"``, ``flatten=True``, ...); unset ones come from the task file.
+``sadsl/Sequential-v0`` and ``sadsl/Branching-v0`` (specs/*.toml).  ``gym.make`` calls
+:func:`make_task_env`, which builds ``TaskSpecWrapper(TimeLimit(TaskEnv(task), horizon))``
+(the task's horizon unless ``horizon=`` is given): the spec wrapper sees the time-out,
+so ``timeout="terminate"`` and ``observe_time=True`` work.  ``gym.make_vec(...,
+vectorization_mode="vector_entry_point")`` builds :class:`sadsl.gym.vector.TaskVectorEnv`
+with the same keywords.  Every object here is picklable (no closures).
 """
 
 from __future__ import annotations
@@ -27,13 +26,22 @@ from typing import Any, Literal
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils import RecordConstructorArgs
 from numpy.typing import NDArray
 
 from ..api import load_task
-from ..errors import TaskError
 from ..rl.envs import FiniteMDP, GridWorld
 from ..rl.tasks import Task, find_task
+from .options import (
+    check_gamma,
+    check_observe_time,
+    check_render_mode,
+    check_timeout,
+    fail,
+    unknown_keywords,
+)
+from .render import Picture
 from .shaping import shaping_method_names
 from .wrapper import SpecWrapper
 
@@ -44,6 +52,7 @@ __all__ = [
     "TaskEnv",
     "TaskSpecWrapper",
     "find_task",
+    "make_task_env",
     "register_tasks",
 ]
 
@@ -58,21 +67,34 @@ TASK_IDS: dict[str, str] = {
     "branching": "sadsl/Branching-v0",
 }
 
-# The SpecWrapper keywords a TaskEnv accepts (unset ones come from the task's [train]).
+# The SpecWrapper keywords a TaskEnv takes from the task's [train] unless they are given.
 _OBJECTIVE_KEYS = (
     "d_max",
     "reward_scale",
-    "discount",
     "kappa",
     "failure_potential",
     "terminate_on_reject",
+)
+#: Every keyword of ``gym.make("sadsl/...")`` and ``gym.make_vec``.
+TASK_KEYWORDS = (
+    "task",
+    "observation",
+    "render_mode",
+    "slip",
+    "reward",
+    "flatten",
+    "gamma",
+    "timeout",
+    "observe_time",
+    "horizon",
+    *_OBJECTIVE_KEYS,
 )
 
 
 class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
     """A :class:`FiniteMDP` as a Gymnasium env (see the module docstring)."""
 
-    metadata: dict[str, Any] = {"render_modes": ["ansi"], "render_fps": 4}  # noqa: RUF012
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}  # noqa: RUF012
 
     def __init__(
         self,
@@ -82,9 +104,12 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
         render_mode: str | None = None,
     ) -> None:
         if observation not in ("state", "labels"):
-            raise ValueError(f"observation must be 'state' or 'labels', got {observation!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'ansi', got {render_mode!r}")
+            raise fail(
+                "G018",
+                f"observation must be 'state' or 'labels', got {observation!r}",
+                "'state': the state index (Discrete); 'labels': the integer labels (MultiDiscrete)",
+            )
+        check_render_mode(render_mode)
         self.mdp = mdp
         self.observation_mode: Observation = observation
         self.render_mode = render_mode
@@ -94,7 +119,7 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
         else:
             ints = [i for i, k in enumerate(mdp.label_kinds) if k == "int"]
             if not ints:
-                raise ValueError(f"{mdp.name} has no integer labels to observe")
+                raise fail("G018", f"{mdp.name} has no integer labels to observe", "use 'state'")
             table = mdp.labels[:, ints].astype(np.int64)
             self._label_cols = ints
             self._label_lo = table.min(axis=0)
@@ -107,6 +132,7 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
         self._starts = mdp.start_states.tolist()
         self._start_cum = np.cumsum(mdp.start[mdp.start_states]).tolist()
         self.state = self._starts[0]
+        self._picture: Picture | None = None
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -126,13 +152,23 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
         self.state = self._succ[self.state][int(action)][k]
         return self._obs(), 0.0, bool(self._terminal[self.state]), False, {}
 
-    def render(self) -> str | None:
-        if self.render_mode != "ansi":
-            return None
-        if self.mdp.renderer is not None:
-            return self.mdp.renderer.ansi(self.state) + "\n"
+    def render(self) -> str | NDArray[np.uint8] | None:
+        """The map with the agent (``rgb_array``: an image; ``ansi``: text), no spec."""
         values = ", ".join(f"{k} = {v}" for k, v in self.mdp.valuation(self.state).items())
-        return f"{self.mdp.name}: state {self.state} ({values})\n"
+        return self.picture(None, None, f"{self.mdp.name}: {values}")
+
+    def picture(
+        self, compiled: Any, location: int | None, caption: str | None
+    ) -> str | NDArray[np.uint8] | None:
+        """The current state drawn in the render mode, with an automaton's regions as seen
+        from ``location`` (:mod:`sadsl.gym.render`); None without a render mode."""
+        if self.render_mode is None:
+            return None
+        if self._picture is None:
+            self._picture = Picture(self.mdp)
+        if self.render_mode == "ansi":
+            return self._picture.ansi(self.state, compiled, location, caption)
+        return self._picture.rgb(self.state, compiled, location, caption)
 
     def valuation(self, obs: StateObs) -> dict[str, int | float]:
         """The labels ``v(s)`` of an observation."""
@@ -142,9 +178,12 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
         return {n: int(v) for n, v in zip(names, np.asarray(obs), strict=True)}
 
     def _obs(self) -> StateObs:
+        return self._obs_of(self.state)
+
+    def _obs_of(self, state: int) -> StateObs:
         if self.observation_mode == "state":
-            return np.int64(self.state)
-        row = self.mdp.labels[self.state, self._label_cols]
+            return np.int64(state)
+        row = self.mdp.labels[state, self._label_cols]
         return row.astype(np.int64)
 
 
@@ -182,9 +221,10 @@ class TaskEnv(FiniteMDPEnv):
     """The finite MDP of a task file, carrying the task's objective for
     :class:`TaskSpecWrapper`.
 
-    ``task``: a built-in name (``"sequential"``) or a path to a task ``.toml``.  ``reward``
-    and the other objective keywords override the task's ``[train]`` settings; ``slip``
-    overrides a grid world's slip.
+    ``task``: a built-in name (``"sequential"``) or a path to a task ``.toml``.  ``gamma``
+    (required), ``timeout``, ``observe_time``, ``reward``, ``flatten`` and the other
+    objective keywords are :class:`SpecWrapper`'s; unset ones come from the task's
+    ``[train]``.  ``slip`` overrides a grid world's slip.
     """
 
     def __init__(
@@ -196,17 +236,17 @@ class TaskEnv(FiniteMDPEnv):
         slip: float | None = None,
         reward: str = "symbolic",
         flatten: bool = False,
+        gamma: float | None = None,
+        timeout: str = "truncate",
+        observe_time: bool | None = None,
         **objective: Any,
     ) -> None:
-        unknown = sorted(set(objective) - set(_OBJECTIVE_KEYS))
-        if unknown:
-            raise TypeError(
-                f"unknown keyword(s) {', '.join(unknown)} for TaskEnv; the objective keywords "
-                f"are reward, flatten, {', '.join(_OBJECTIVE_KEYS)}"
-            )
+        unknown_keywords(objective, TASK_KEYWORDS, "a sadsl task env")
         names = shaping_method_names()
         if reward not in names:
-            raise ValueError(f"unknown reward {reward!r}: use one of {', '.join(names)}")
+            listed = ", ".join(repr(n) for n in names)
+            raise fail("G014", f"unknown reward {reward!r}", f"use one of {listed}")
+        check_observe_time(observe_time, check_timeout(timeout))
         loaded = _load(str(find_task(task)), slip)
         super().__init__(loaded.mdp, observation=observation, render_mode=render_mode)
         self.task = loaded
@@ -215,9 +255,24 @@ class TaskEnv(FiniteMDPEnv):
         self.objective: dict[str, Any] = {
             "reward": reward,
             "flatten": flatten,
+            "gamma": check_gamma(gamma),
+            "timeout": timeout,
+            "observe_time": observe_time,
             **{k: getattr(train, k) for k in _OBJECTIVE_KEYS},
             **objective,
         }
+
+
+class SpecValuation:
+    """``obs -> {variable: value}`` of an env's ``valuation`` restricted to a spec's
+    variables (picklable, unlike a closure)."""
+
+    def __init__(self, env: FiniteMDPEnv, names: tuple[str, ...]) -> None:
+        self.env, self.names = env, names
+
+    def __call__(self, obs: StateObs) -> dict[str, int | float]:
+        v = self.env.valuation(obs)
+        return {n: v[n] for n in self.names}
 
 
 class TaskSpecWrapper(SpecWrapper):
@@ -228,20 +283,34 @@ class TaskSpecWrapper(SpecWrapper):
         base = env.unwrapped
         if not isinstance(base, TaskEnv):
             raise TypeError(f"TaskSpecWrapper wraps a TaskEnv, got {base}")
-        names = base.compiled.variables
-
-        def valuation(obs: StateObs) -> dict[str, int | float]:
-            v = base.valuation(obs)
-            return {n: v[n] for n in names}
-
+        valuation = SpecValuation(base, base.compiled.variables)
         super().__init__(env, base.compiled, valuation=valuation, **base.objective)
 
+    @property
+    def spec(self) -> EnvSpec | None:  # type: ignore[override]
+        """The registered id's spec: :func:`make_task_env` builds this wrapper and the
+        ``TimeLimit`` inside it, so neither is an additional wrapper of the spec."""
+        spec: EnvSpec | None = self.env.unwrapped.spec
+        return spec
 
-def _horizon(name: str) -> int | None:
-    try:
-        return _load(str(find_task(name))).horizon
-    except TaskError:
-        return None
+
+def make_task_env(
+    task: str | Path, *, horizon: int | None = None, **kwargs: Any
+) -> TaskSpecWrapper:
+    """The entry point of the registered ids:
+    ``TaskSpecWrapper(TimeLimit(TaskEnv(task, **kwargs), horizon))``, ``horizon`` defaulting
+    to the task's (keywords: :data:`TASK_KEYWORDS`)."""
+    if "max_episode_steps" in kwargs:
+        raise fail(
+            "G013",
+            "max_episode_steps is not a keyword of the sadsl task envs",
+            "pass horizon= (the spec wrapper then sees the time-out)",
+        )
+    env = TaskEnv(task, **kwargs)
+    limit = env.task.horizon if horizon is None else horizon
+    if not isinstance(limit, int) or isinstance(limit, bool) or limit < 1:
+        raise fail("G009", f"horizon must be a positive integer, got {limit!r}")
+    return TaskSpecWrapper(gym.wrappers.TimeLimit(env, limit))
 
 
 def register_tasks() -> None:
@@ -251,8 +320,7 @@ def register_tasks() -> None:
             continue
         gym.register(
             id=env_id,
-            entry_point="sadsl.gym.envs:TaskEnv",
+            entry_point="sadsl.gym.envs:make_task_env",
+            vector_entry_point="sadsl.gym.vector:TaskVectorEnv",
             kwargs={"task": name},
-            max_episode_steps=_horizon(name),
-            additional_wrappers=(TaskSpecWrapper.wrapper_spec(),),
         )

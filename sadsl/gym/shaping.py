@@ -4,13 +4,17 @@ The potentials come from the method registry (:mod:`sadsl.rl.methods`) and the f
 is :func:`sadsl.rl.methods.shaped_reward`, exactly as in the tabular backend, with the
 potential evaluated on the observed valuation instead of read from a product table::
 
-    r = R + c * (P(s, q) - gamma * P'),    P' = P(s', q')  on a non-terminal step,
+    r = R + c * (P(s, q) - gamma * P'),    P' = P(s', q')  on a step that does not terminate
+                                                           (a truncation included),
                                            P' = P_acc      in acceptance,
                                            P' = P_fail     on any other termination
-                                                           (time-out, rejection, the env's own)
+                                                           (rejection, the env's own, and
+                                                           the time-out with
+                                                           ``timeout="terminate"``)
 
 ``P_fail`` is 0 (``failure_potential="zero"``, SEMANTICS.md 5.3) or the method's largest
-potential (``"reject"``).  The defaults are those of :class:`sadsl.rl.TrainConfig`.
+potential (``"reject"``).  ``gamma`` is the learner's discount factor (required by the
+wrappers); the other defaults are those of :class:`sadsl.rl.TrainConfig`.
 
 >>> import sadsl
 >>> c = sadsl.compile_spec(sadsl.parse(
@@ -21,8 +25,10 @@ potential (``"reject"``).  The defaults are those of :class:`sadsl.rl.TrainConfi
 >>> phi = c.potential_at(c.initial, {"x": 3})   # the distance to x >= 4
 >>> phi
 1.0
->>> s.reward(s.potential(c.initial, phi), 0.0, entered=True, accepting=True, done=True)
+>>> s.reward(s.potential(c.initial, phi), 0.0, entered=True, accepting=True, failed=False)
 51.0
+>>> s.reward(1.0, 1.0, entered=False, accepting=False, failed=False)  # standing still
+0.0
 """
 
 from __future__ import annotations
@@ -31,8 +37,10 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ..compile import CompiledSpec
+from ..errors import Diagnostic
 from ..rl.methods import Potentials, get_method, methods, shaped_reward
 from ..rl.tasks import TrainConfig
+from .options import GymArgumentError
 
 __all__ = ["DEFAULTS", "FailurePotential", "Shaping", "shaping_method_names"]
 
@@ -68,14 +76,17 @@ class Shaping:
         reward_scale, discount, kappa, failure_potential), which are validated here."""
         names = shaping_method_names()
         if method not in names:
+            listed = ", ".join(repr(n) for n in names)
             if method in methods():
-                raise ValueError(
-                    f"reward={method!r} is not a shaping of the automaton product; "
-                    f"use one of {', '.join(names)}"
-                )
-            raise ValueError(f"unknown reward {method!r}: use one of {', '.join(names)}")
+                message = f"reward={method!r} is not a shaping of the automaton product"
+            else:
+                message = f"unknown reward {method!r}"
+            raise GymArgumentError(
+                [Diagnostic("error", "G014", message, None, f"use one of {listed}")]
+            )
+        problems = []
         if train.failure_potential not in ("zero", "reject"):
-            raise ValueError(
+            problems.append(
                 f'failure_potential must be "zero" or "reject", got {train.failure_potential!r}'
             )
         for key, lo, hi in (
@@ -85,9 +96,13 @@ class Shaping:
             ("kappa", 0.0, None),
         ):
             value = getattr(train, key)
-            if not (value >= lo and (hi is None or value <= hi)):
+            ok = isinstance(value, int | float) and not isinstance(value, bool)
+            if not (ok and value >= lo and (hi is None or value <= hi)):
                 where = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
-                raise ValueError(f"{key} must be a number {where}, got {value!r}")
+                name = "gamma" if key == "discount" else key
+                problems.append(f"{name} must be a number {where}, got {value!r}")
+        if problems:
+            raise GymArgumentError([Diagnostic("error", "G015", p, None) for p in problems])
         potentials_of = get_method(method).potentials
         assert potentials_of is not None
         pots = potentials_of(compiled, train)
@@ -110,16 +125,17 @@ class Shaping:
         return self.potentials.at(q, phi)
 
     def reward(
-        self, p: float, p_next: float, *, entered: bool, accepting: bool, done: bool
+        self, p: float, p_next: float, *, entered: bool, accepting: bool, failed: bool
     ) -> float:
         """The reward of ``(s, q) -> (s', q')``: ``p = P(s, q)``, ``p_next = P(s', q')``.
 
         ``entered``: q' is accepting and q is not (pays ``d_max``); ``accepting``: q' is
-        accepting; ``done``: the episode ends here (terminated or truncated).
+        accepting; ``failed``: the episode *terminates* here without acceptance (a
+        truncation is not a failure: the learner bootstraps from ``P(s', q')``).
         """
         if accepting:
             nxt = self.accept_potential
-        elif done:
+        elif failed:
             nxt = self.fail_potential
         else:
             nxt = p_next
@@ -127,7 +143,7 @@ class Shaping:
             p,
             nxt,
             entered=entered,
-            ended=done,
+            ended=failed,
             d_max=self.d_max,
             scale=self.scale,
             gamma=self.discount,
