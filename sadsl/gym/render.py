@@ -10,8 +10,8 @@ regions as they matter now):
 cell                           colour      text
 =============================  ==========  =====
 a wall (a state never reached)  dark grey   ``#``
-the env ends the episode there  dark blue   ``O``
 enters the accepting sink       green       ``+``
+the env ends the episode there  dark blue   ``O`` (a failure: not accepted)
 enters the rejecting sink       red         ``x``
 moves to another location       amber       ``a``, ``b``, ... (the caption names them)
 keeps the location              light       ``.``
@@ -129,13 +129,13 @@ class Picture:
     ) -> str:
         if s < 0 or not self.mdp.reachable[s]:
             return "#"
-        if self.mdp.terminal[s]:
-            return "O"
         if compiled is None or delta is None or location is None:
-            return "."
+            return "O" if self.mdp.terminal[s] else "."
         q2 = int(delta[location, s])
         if q2 == compiled.accepting:
             return "+"
+        if self.mdp.terminal[s]:
+            return "O"
         if q2 == compiled.rejecting:
             return "x"
         if q2 == location:
