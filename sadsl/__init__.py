@@ -28,6 +28,7 @@ from .errors import (
     TaskError,
 )
 from .ir import Spec
+from .notebook import run_html
 
 if TYPE_CHECKING:
     from .api import load_task, make_task, solve
@@ -68,6 +69,7 @@ __all__ = [
     "parse",
     "plot_potential",
     "render",
+    "run_html",
     "save_figure",
     "solve",
     "to_dot",

@@ -12,6 +12,7 @@ from fractions import Fraction
 from typing import Literal, TypeAlias
 
 from .errors import Span
+from .support.display import show
 
 __all__ = [
     "CMP_OPS",
@@ -258,6 +259,42 @@ class Spec:
     body: Automaton | Formula | AutomatonImport | None
     span: Span | None = _span()
     name_span: Span | None = _span()
+
+    def __repr__(self) -> str:
+        """One short line: the name, the variables, the regions and the objective's size."""
+        parts = [", ".join(_var_text(v) for v in self.variables) or "no variables"]
+        if self.regions:
+            parts.append("regions " + ", ".join(r.name for r in self.regions))
+        parts.append(_body_text(self.body))
+        name = repr(self.name) if self.name is not None else "(unnamed)"
+        return f"<Spec {name}: {'; '.join(parts)}>"
+
+    def _repr_markdown_(self) -> str:
+        """Jupyter shows the canonical source (sadsl.notebook)."""
+        shown = show("spec", self)
+        return shown if isinstance(shown, str) else repr(self)
+
+
+def _number_text(x: Fraction) -> str:
+    return str(x.numerator) if x.denominator == 1 else repr(float(x))
+
+
+def _var_text(v: Variable) -> str:
+    return f"{v.name} : {v.kind} [{_number_text(v.lo)}, {_number_text(v.hi)}]"
+
+
+def _body_text(body: Automaton | Formula | AutomatonImport | None) -> str:
+    match body:
+        case Automaton(edges=edges, locations=locations, initial=initial, accepting=acc):
+            names = set(locations or ()) | set(initial) | set(acc)
+            names |= {e.src for e in edges} | {e.dst for e in edges}
+            return f"automaton with {len(names)} locations and {len(edges)} edges"
+        case Formula():
+            return "a formula"
+        case AutomatonImport(path=path):
+            return f"automaton from {path!r}"
+        case _:
+            return "no objective"
 
 
 _MIRROR: dict[CmpOp, CmpOp] = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}

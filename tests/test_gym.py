@@ -592,3 +592,13 @@ def test_module_doctests() -> None:
 
     for module in (options, shaping, valuation):
         assert doctest.testmod(module).failed == 0
+
+
+def test_every_g_code_is_documented() -> None:
+    import re
+
+    used = set()
+    for path in (ROOT / "sadsl" / "gym").glob("*.py"):
+        used |= set(re.findall(r'"(G0\d\d)"', path.read_text()))
+    documented = set(re.findall(r"^\| (G0\d\d) \|", (ROOT / "docs/errors.md").read_text(), re.M))
+    assert used == documented == {f"G{i:03d}" for i in range(1, 20)}

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from ..regions import Metric, Num, Point, Space
 from ..support.arguments import Arg, arg, check_index, check_number, describe
+from ..support.display import show
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_expr, format_number
 from .distances import RegionDistance
@@ -120,6 +121,12 @@ class CompiledSpec:
 
     def location_index(self, name: str) -> int:
         return self.locations.index(name)
+
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, str]:
+        """Jupyter shows the automaton as SVG, or a text listing without ``dot``
+        (sadsl.notebook)."""
+        shown = show("compiled", self)
+        return shown if isinstance(shown, dict) else {"text/plain": repr(self)}
 
     # -- evaluation on valuations -------------------------------------------------------------
     def _point(self, where: str, valuation: object) -> Point:
