@@ -45,6 +45,10 @@ CONFIGS: list[tuple[str, dict[str, Any]]] = [
         "sadsl/Reach-v0",
         {"gamma": 0.95, "reward": "sparse", "observe_time": True, "failure_potential": "reject"},
     ),
+    (
+        "sadsl/Reach-v0",
+        {"gamma": 1.0, "observation": "labels", "timeout": "terminate", "horizon": 5},
+    ),
     # Taxi: a start distribution (one uniform per reset), six actions, a gymnasium model
     ("sadsl/Reach-v0", {"task": str(SPECS / "taxi.toml"), "gamma": 0.99, "horizon": 7}),
     ("sadsl/Reach-v0", {"task": str(SPECS / "frozenlake.toml"), "gamma": 0.99, "flatten": True}),
