@@ -15,7 +15,8 @@ The wrapper is the product MDP of SEMANTICS.md D6.1-D6.3 built on the fly:
   - ``"terminate"``: ``terminated=True`` with ``P' = P_fail`` (SEMANTICS.md 5.3) and the step
     count in the observation: the exact finite-horizon product in ``(t, s, q)``.
 
-  The time-out is a ``TimeLimit`` inside the wrapper (``gym.make`` adds one) or ``horizon=``.
+  The time-out is a ``TimeLimit`` inside the wrapper (``gym.make`` adds one) or ``horizon=``;
+  any truncation of the inner env counts as the time-out.
 
 When every variable is an int and the spec has dense tables, a step is two table lookups;
 otherwise (real variables) ``delta`` and ``Phi`` are evaluated exactly from the guards.
