@@ -46,7 +46,7 @@ def test_light_commands_import_no_heavy_package(argv: list[str]) -> None:
         "import sys\nfrom sadsl.cli import main\n"
         f"code = main({argv!r})\n"
         "heavy = sorted({m.split('.')[0] for m in sys.modules} & "
-        "{'numpy', 'matplotlib', 'gymnasium', 'graphviz', 'numba', 'networkx', 'tqdm'})\n"
+        "{'numpy', 'matplotlib', 'gymnasium', 'graphviz', 'numba', 'networkx', 'tqdm', 'scipy'})\n"
         "print('HEAVY', heavy)\nsys.exit(0 if code in (0, None) else code)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
@@ -357,4 +357,4 @@ def test_bench_measures_one_run_in_a_fresh_process() -> None:
     # the run's own split is measured inside the child's wall time (CPU time may be less
     # on a loaded machine)
     split = r["train_seconds"] + r["exact_seconds"] + r["sampled_seconds"]
-    assert 0 < split <= r["wall_seconds"] and r["cpu_seconds"] > 0
+    assert 0 < split <= r["wall_seconds"] + 0.01 and r["cpu_seconds"] > 0  # each rounded to ms
