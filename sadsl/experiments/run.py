@@ -66,7 +66,7 @@ class RunRecord:
     episodes: int
     horizon: int
     p_star: float
-    curve: dict[str, list[float]] = field(default_factory=dict)
+    curve: dict[str, list[float]] = field(default_factory=dict, repr=False)
     q: NDArray[np.float64] | None = field(default=None, repr=False)
     train_seconds: float = 0.0
     sampled_seconds: float = 0.0
