@@ -50,7 +50,8 @@ automaton {
   q1 -> q1 on true
 }
 """
-TIME_LIMIT = 10.0  # seconds for one input (a hang fails the test instead of blocking it)
+TIME_LIMIT = 30.0  # seconds for one input: a hang guard (a hang fails the test instead of
+# blocking it), not a speed test; loaded CI machines need the margin
 FUZZ = settings(
     max_examples=150,
     deadline=None,  # the hard limit is TIME_LIMIT; CI machines are slow and noisy
