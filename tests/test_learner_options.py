@@ -279,7 +279,7 @@ def test_task_file_reads_the_options() -> None:
         ('time_in_state = "yes"', 'must be true, false or "auto"'),
         ('learning_rate = { schedule = "visits", omega = 0.5 }', r"omega must be in \(0.5, 1\]"),
         ('learning_rate = { schedule = "visits", omega = nan }', "omega must be"),
-        ('learning_rate = { schedule = "visits", floor = -1.0 }', r"floor must be in \[0, 1\]"),
+        ('learning_rate = { schedule = "visits", floor = -1.0 }', "floor must be between 0 and 1"),
         ('learning_rate = { schedule = "visits", alpha = 1 }', "must be a number in"),
         ('epsilon = { schedule = "glie", c = 0 }', "with c > 0"),
         ('epsilon = { schedule = "glie", c = inf }', "with c > 0"),
@@ -323,7 +323,7 @@ def test_configuration_errors_point_at_their_table() -> None:
         parse_task(text, "t.toml", base=SPECS)
     shown = str(info.value)
     lines = text.splitlines()
-    for key, code in (("episodes", "T004"), ("seeds", "T002"), ("learner", "T005"),
+    for key, code in (("episodes", "T005"), ("seeds", "T002"), ("learner", "T005"),
                       ("bogus", "T002")):  # fmt: skip
         line = next(i for i, x in enumerate(lines, 1) if x.startswith(f"{key} =") and i > 30)
         assert f"t.toml:{line}:1: error: [configurations.fast] {key}" in shown, key

@@ -25,10 +25,14 @@ from numpy.typing import NDArray
 
 from ..rl.learners import TIE_POOL, solve_product
 from ..rl.learners.factory import make_learner
-from ..rl.methods import get_method
+from ..rl.learners.qlearning import ENGINES
+from ..rl.methods import get_method, method_names
 from ..rl.product import Product, build_product
 from ..rl.tasks import Task
+from ..support.arguments import arg, check_choice, check_instance
 from ..support.outputs import atomic_write_bytes, atomic_write_text
+from ..support.values import EPISODES, SEED
+from .limits import check_run_memory
 
 __all__ = [
     "CURVE_COLUMNS",
@@ -66,7 +70,7 @@ class RunRecord:
     episodes: int
     horizon: int
     p_star: float
-    curve: dict[str, list[float]] = field(default_factory=dict)
+    curve: dict[str, list[float]] = field(default_factory=dict, repr=False)
     q: NDArray[np.float64] | None = field(default=None, repr=False)
     train_seconds: float = 0.0
     sampled_seconds: float = 0.0
@@ -146,10 +150,20 @@ def train(
 ) -> RunRecord:
     """Train one learner on ``task`` with a registered ``method`` (``sadsl.rl.method_names()``);
     ``keep_q=False`` leaves the final Q table out of the record (a sweep saves memory)."""
+    n_episodes, seed = _checked(task, method, seed, episodes, engine)
     m = get_method(method)
     cfg = task.train
-    n_episodes = int(episodes if episodes is not None else cfg.episodes)
     product = product if product is not None else build_product(task)
+    check_run_memory(
+        task.name,
+        product.n_states,
+        product.n_actions,
+        product.horizon,
+        product.time_in_state(cfg.time_in_state),
+        n_episodes,
+        cfg.eval_rollouts,
+        tables=1 + (cfg.learner == "double") + (cfg.learning_rate.kind == "visits"),
+    )
     learner = make_learner(m, task, product, cfg, n_episodes, engine)
     train_ss, eval_ss = np.random.SeedSequence(seed).spawn(2)
     train_rng, eval_rng = np.random.default_rng(train_ss), np.random.default_rng(eval_ss)
@@ -203,7 +217,23 @@ def train(
     record.exact_reused = learner.exact_reused
     record.steps, record.accepted_training_episodes = steps, accepted
     record.extra = learner.extra()
+    if task.overrides:  # the keys set from outside the task file (--set, load_task(...))
+        record.extra["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
     return record
+
+
+def _checked(
+    task: object, method: object, seed: object, episodes: object, engine: object
+) -> tuple[int, int]:
+    """The public boundary of :func:`train`: (episodes, seed), or an argument error."""
+    check_instance(arg("sadsl.train", "task"), task, Task, "a Task", "load one: sadsl.load_task")
+    assert isinstance(task, Task)
+    check_choice(arg("sadsl.train", "method"), method, method_names())
+    check_choice(arg("sadsl.train", "engine"), engine, ENGINES)
+    n = task.train.episodes if episodes is None else episodes
+    return EPISODES.check(arg("sadsl.train", "episodes"), n), SEED.check(
+        arg("sadsl.train", "seed"), seed
+    )
 
 
 def curve_csv(record: RunRecord) -> str:

@@ -17,11 +17,11 @@ from typing import Any
 
 from ...errors import Diagnostic, SadslError, Span, TaskError
 from ...ir import Spec
+from ...support.values import HORIZON, collect
 from ..envs import env_types
-from ..envs.base import is_int
 from ..envs.mdp import FiniteMDP
 from .located import Errors, Located, Override, SectionProblems
-from .task import Task, label_problems
+from .task import Task, label_problems, start_problems
 from .train_table import TRAIN_KEYS, load_configurations, load_train
 
 __all__ = ["Override", "SpecLoader", "parse_task", "read_task"]
@@ -103,6 +103,9 @@ def parse_task(
     variants = load_configurations(data.get("configurations"), train_t, train, errs)
     task = None
     if spec is not None and mdp is not None and horizon is not None and not errs.diags:
+        start_key = next((k for k in ("start", "map", "id") if k in env_t), "type")
+        for code, message, hint in start_problems(mdp):
+            errs.warn(code, "env", start_key, message, hint)
         task = Task(
             str(name),
             spec,
@@ -116,6 +119,7 @@ def parse_task(
             dict(env_t),
             overrides,
             variants,
+            warnings=tuple(errs.warnings),
         )
         try:
             problems = label_problems(task.compiled, mdp)
@@ -229,10 +233,8 @@ def _horizon(env_t: Mapping[str, Any], errs: Errors) -> int | None:
     if horizon is None:
         errs.add("T003", "env", None, "missing key 'horizon'", "horizon = N (actions per episode)")
         return None
-    if not is_int(horizon) or horizon < 1:
-        errs.add("T004", "env", "horizon", f"must be a positive integer, got {horizon!r}")
-        return None
-    return int(horizon)
+    checked: int | None = collect(SectionProblems(errs, "env"), "horizon", horizon, HORIZON)
+    return checked
 
 
 def _load_spec(

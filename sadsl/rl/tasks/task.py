@@ -16,16 +16,25 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from ...checks import MAX_NUMBER
 from ...compile import CompiledSpec, compile_spec
 from ...errors import Diagnostic, TaskError
 from ...ir import Spec
 from ...regions import Metric
+from ...support.arguments import Arg, arg, check_instance
+from ...support.values import HORIZON, TASK_CODES
 from ..envs.mdp import FiniteMDP
 from .config import TrainConfig
 
-__all__ = ["LabelProblem", "Task", "label_problems", "make_task"]
+_HORIZON_ARG = Arg(
+    "sadsl.make_task: argument 'horizon'",
+    type_code=TASK_CODES[0],
+    value_code=TASK_CODES[1],
+    type_error=TaskError,
+    value_error=TaskError,
+)
+
+__all__ = ["LabelProblem", "Task", "label_problems", "make_task", "start_problems"]
 
 # (code, message, hint): a mismatch between a spec's variables and an MDP's labelling
 LabelProblem = tuple[str, str, str]
@@ -50,6 +59,7 @@ class Task:
     env: Mapping[str, Any] = field(default_factory=dict, repr=False)
     overrides: tuple[Any, ...] = ()
     variants: tuple[TrainConfig, ...] = field(default=(), repr=False)
+    warnings: tuple[Diagnostic, ...] = field(default=(), repr=False, compare=False)
 
     @property
     def configurations(self) -> tuple[TrainConfig, ...]:
@@ -109,15 +119,38 @@ def label_problems(compiled: CompiledSpec, mdp: FiniteMDP) -> list[LabelProblem]
         lo, hi = float(col.min()), float(col.max())
         if lo < v.lo or hi > v.hi:
             shown = f"{_num(lo)}..{_num(hi)}"
+            wide = max(abs(lo), abs(hi)) > MAX_NUMBER
             out.append(
                 (
                     "T010",
                     f"the environment's label {v.name} takes values {shown}, outside the spec's "
                     f"domain {v.name} : {v.kind} [{_num(v.lo)}, {_num(v.hi)}]",
-                    f"declare var {v.name} : {v.kind} [{_num(min(lo, v.lo))}, "
+                    f"a spec's numbers lie within -10^15 .. 10^15 (E203), so no domain covers "
+                    f"these values: rescale the label {v.name} in the environment"
+                    if wide
+                    else f"declare var {v.name} : {v.kind} [{_num(min(lo, v.lo))}, "
                     f"{_num(max(hi, v.hi))}] in the spec",
                 )
             )
+    return out
+
+
+def start_problems(mdp: FiniteMDP) -> list[LabelProblem]:
+    """Warnings (W401) about start states that no action can leave (a start walled in)."""
+    out: list[LabelProblem] = []
+    for s in mdp.start_states.tolist():
+        moves = (mdp.successors[s] != s) & (mdp.probabilities[s] > 0)
+        if mdp.terminal[s] or moves.any():
+            continue
+        where = ", ".join(f"{k} = {_num(v)}" for k, v in mdp.valuation(s).items())
+        out.append(
+            (
+                "W401",
+                f"the start state ({where}) cannot be left: every action keeps the agent "
+                "there (it is walled in), so the task is decided by that state alone",
+                "move the start or open a wall next to it (sadsl solve shows p*)",
+            )
+        )
     return out
 
 
@@ -141,11 +174,11 @@ def make_task(
     Raises :class:`~sadsl.errors.TaskError` when the spec reads a variable the MDP does
     not label, or a label's values fall outside the variable's domain.
     """
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP (see sadsl.finite_mdp), got {type(mdp)!r}")
-    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
-        raise TaskError.single("T004", f"horizon must be a positive integer, got {horizon!r}")
-    task = Task(name, spec, mdp, int(horizon), train or TrainConfig(), metric, region_distance)
+    check_instance(
+        arg("sadsl.make_task", "mdp"), mdp, FiniteMDP, "a FiniteMDP", "build one: sadsl.finite_mdp"
+    )
+    steps = HORIZON.check(_HORIZON_ARG, horizon)
+    task = Task(name, spec, mdp, steps, train or TrainConfig(), metric, region_distance)
     problems = label_problems(task.compiled, mdp)
     if problems:
         raise TaskError([Diagnostic("error", c, m, None, h) for c, m, h in problems])

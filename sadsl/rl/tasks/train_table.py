@@ -7,11 +7,22 @@ import re
 from collections.abc import Mapping
 from typing import Any
 
+from ...support.values import (
+    EPISODES,
+    NON_NEGATIVE_INT,
+    POSITIVE_INT,
+    PROBABILITY,
+    ROLLOUTS,
+    STEP_SIZE,
+    Bounds,
+    collect,
+    collect_flag,
+)
 from ..envs.base import is_int
 from ..envs.base import is_number as is_num
 from ..methods import method_names
 from .config import EpsilonSchedule, LearningRate, TrainConfig
-from .located import Errors
+from .located import Errors, SectionProblems
 
 __all__ = ["CONFIGURATION_KEYS", "TRAIN_KEYS", "load_configurations", "load_train"]
 
@@ -39,6 +50,8 @@ TRAIN_KEYS = frozenset(
     }
 )
 
+_INT_BOUNDS = {"episodes": EPISODES, "eval_rollouts": ROLLOUTS}
+_OMEGA = Bounds(0.5, 1.0, lo_open=True)
 #: Keys a ``[configurations.NAME]`` table may change (everything but the seeds, the
 #: methods and the name: a configuration is compared with the others on the same runs).
 CONFIGURATION_KEYS = TRAIN_KEYS - {"seeds", "methods", "configuration"}
@@ -50,38 +63,26 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
     d = TrainConfig()
     vals: dict[str, Any] = {}
 
+    section = SectionProblems(errs, "train")
+
     def positive_int(key: str, allow_zero: bool = False) -> None:
         if key in t:
-            v = t[key]
-            if not is_int(v) or v < (0 if allow_zero else 1):
-                errs.add(
-                    "T004",
-                    "train",
-                    key,
-                    f"must be a {'non-negative' if allow_zero else 'positive'} integer, got {v!r}",
-                )
-            else:
+            least = NON_NEGATIVE_INT if allow_zero else POSITIVE_INT
+            v = collect(section, key, t[key], _INT_BOUNDS.get(key, least))
+            if v is not None:
                 vals[key] = v
 
     def number(key: str, lo: float | None = None, hi: float | None = None) -> None:
         if key in t:
-            v = t[key]
-            if not is_num(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
-                rng = (
-                    f" in [{lo}, {hi}]"
-                    if lo is not None and hi is not None
-                    else (f" >= {lo}" if lo is not None else "")
-                )
-                errs.add("T004", "train", key, f"must be a number{rng}, got {v!r}")
-            else:
-                vals[key] = float(v)
+            v = collect(section, key, t[key], Bounds(lo, hi))
+            if v is not None:
+                vals[key] = v
 
     def flag(key: str) -> None:
         if key in t:
-            if not isinstance(t[key], bool):
-                errs.add("T004", "train", key, f"must be true or false, got {t[key]!r}")
-            else:
-                vals[key] = t[key]
+            v = collect_flag(section, key, t[key])
+            if v is not None:
+                vals[key] = v
 
     positive_int("episodes")
     positive_int("eval_every")
@@ -90,7 +91,9 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
     number("d_max", 0.0)
     if t.get("q_init") == "optimistic":
         vals["q_init"] = "optimistic"
-    elif "q_init" in t and not is_num(t["q_init"]):
+    elif "q_init" in t and (
+        isinstance(t["q_init"], bool) or not isinstance(t["q_init"], int | float)
+    ):  # a number (NaN included) goes to number(): one message for every number
         errs.add(
             "T004", "train", "q_init", f'must be a number or "optimistic", got {t["q_init"]!r}'
         )
@@ -214,23 +217,21 @@ def _learning_rate(lr: Any, errs: Errors) -> LearningRate | None:
     if kind not in keys or not set(lr) <= keys[kind]:
         errs.add("T004", "train", "learning_rate", f"must be {_LR_FORMS}, got {lr!r}")
         return None
-    floor = lr.get("floor", 0.01 if kind == "inverse" else 0.0)
-    omega = lr.get("omega", 0.8)
-    ok = True
-    if not is_num(floor) or not (0 < floor <= 1 if kind == "inverse" else 0 <= floor <= 1):
-        bound = "(0, 1]" if kind == "inverse" else "[0, 1]"
-        errs.add("T004", "train", "learning_rate", f"floor must be in {bound}, got {floor!r}")
-        ok = False
-    if not is_num(omega) or not 0.5 < omega <= 1:
-        errs.add(
-            "T004",
-            "train",
-            "learning_rate",
-            f"omega must be in (0.5, 1], got {omega!r}",
-            "n^-omega converges for omega in (1/2, 1] (Even-Dar and Mansour 2003)",
-        )
-        ok = False
-    if not ok:
+    section = SectionProblems(errs, "train")
+    floor_bounds = STEP_SIZE if kind == "inverse" else PROBABILITY
+    default_floor = 0.01 if kind == "inverse" else 0.0
+    floor = collect(
+        section, "learning_rate", lr.get("floor", default_floor), floor_bounds, what="floor"
+    )
+    omega = collect(
+        section,
+        "learning_rate",
+        lr.get("omega", 0.8),
+        _OMEGA,
+        what="omega",
+        hint="n^-omega converges for omega in (1/2, 1] (Even-Dar and Mansour 2003)",
+    )
+    if floor is None or omega is None:
         return None
     return LearningRate(kind, 1.0, float(floor), float(omega))
 
