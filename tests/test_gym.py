@@ -602,3 +602,15 @@ def test_every_g_code_is_documented() -> None:
         used |= set(re.findall(r'"(G0\d\d)"', path.read_text()))
     documented = set(re.findall(r"^\| (G0\d\d) \|", (ROOT / "docs/errors.md").read_text(), re.M))
     assert used == documented == {f"G{i:03d}" for i in range(1, 20)}
+
+
+@pytest.mark.parametrize("key", ["reward_scale", "d_max", "kappa"])
+@pytest.mark.parametrize("value", [float("inf"), float("nan"), float("-inf")])
+def test_shaping_constants_must_be_finite(key: str, value: float) -> None:
+    """Issue 19: reward_scale=inf gave NaN rewards; every constant is a finite number."""
+    import gymnasium as gym
+
+    from sadsl.gym.options import GymArgumentError
+
+    with pytest.raises(GymArgumentError, match=f"{key} must be a finite number"):
+        gym.make("sadsl/Reach-v0", gamma=1.0, **{key: value})

@@ -33,6 +33,7 @@ wrappers); the other defaults are those of :class:`sadsl.rl.TrainConfig`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -97,10 +98,11 @@ class Shaping:
         ):
             value = getattr(train, key)
             ok = isinstance(value, int | float) and not isinstance(value, bool)
+            ok = ok and math.isfinite(value)  # NaN passes every comparison below
             if not (ok and value >= lo and (hi is None or value <= hi)):
                 where = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
                 name = "gamma" if key == "discount" else key
-                problems.append(f"{name} must be a number {where}, got {value!r}")
+                problems.append(f"{name} must be a finite number {where}, got {value!r}")
         if problems:
             raise GymArgumentError([Diagnostic("error", "G015", p, None) for p in problems])
         potentials_of = get_method(method).potentials
