@@ -265,3 +265,35 @@ def test_progress_lines_show_the_time_left() -> None:
     assert len(lines) == 3  # one line per quarter (the 75% line came with 1,999,999)
     assert [count(v) for v in (950, 12_500, 3_400_000, 1.2e9)] == ["950", "12.5k", "3.4M", "1.2G"]
     assert [duration(v) for v in (42, 185, 3720)] == ["42s", "3m05s", "1h02m"]
+
+
+def test_set_overrides_every_task_of_the_sweep(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 18: --set on experiment, validated like the file, recorded in the plan."""
+    args = ["experiment", "reach", "--methods", "symbolic", "--seeds", "0",
+            "--configurations", "exact", "--jobs", "1", "--no-plots"]  # fmt: skip
+    plain, slippy = tmp_path / "plain", tmp_path / "slippy"
+    assert main([*args, "--set", "train.episodes=20", "--out", str(plain)]) == 0
+    assert main([*args, "--set", "train.episodes=20", "--set", "env.slip=0.3",
+                 "--out", str(slippy)]) == 0  # fmt: skip
+    runs = [json.loads((d / "runs" / "reach__symbolic__0" / "run.json").read_text())
+            for d in (plain, slippy)]  # fmt: skip
+    assert runs[0]["episodes"] == runs[1]["episodes"] == 20
+    curves = [
+        (d / "runs" / "reach__symbolic__0" / "curve.csv").read_bytes() for d in (plain, slippy)
+    ]
+    assert curves[0] != curves[1]  # the slip reached the workers
+    assert "env.slip" in json.dumps(runs[1]) and "env.slip" not in json.dumps(runs[0])
+    plan = json.loads((slippy / "sweep.json").read_text())
+    assert json.loads(plan["runs"][0]["overrides"]) == [["train.episodes", 20], ["env.slip", 0.3]]
+    capsys.readouterr()
+    # resuming with other overrides is another plan: refused, the runs are kept
+    again = [*args, "--set", "train.episodes=20", "--set", "env.slip=0.1", "--out", str(slippy)]
+    assert main([*again, "--resume"]) != 0
+    assert (slippy / "runs" / "reach__symbolic__0" / "run.json").is_file()
+    capsys.readouterr()
+    assert main([*args, "--set", "env.slip=5", "--out", str(tmp_path / "bad")]) == 1
+    err = capsys.readouterr().err
+    assert "--set env.slip=5" in err and "[T005]" in err
+    assert main([*args, "--set", "env.slip=0.2", "--set", "env.slip=0.3"]) == 2

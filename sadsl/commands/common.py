@@ -189,6 +189,15 @@ def parse_override(text: str, *, key: str | None = None, option: str = "--set") 
         raise UsageError(f"sadsl: {origin}: {exc}") from None
 
 
+def check_once(overrides: list[Override]) -> list[Override]:
+    """``overrides`` unchanged, unless a key is set twice (a usage error)."""
+    keys = [f"{o.section}.{o.key}" for o in overrides]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise UsageError(f"sadsl: {', '.join(twice)} is set twice on the command line")
+    return overrides
+
+
 def load_task_args(
     args: argparse.Namespace, shorthands: dict[str, tuple[str, str]] | None = None
 ) -> Task:
@@ -203,10 +212,7 @@ def load_task_args(
         value = getattr(args, attr, None)
         if value is not None:
             given.append(parse_override(str(value), key=key, option=option))
-    keys = [f"{o.section}.{o.key}" for o in given]
-    twice = sorted({k for k in keys if keys.count(k) > 1})
-    if twice:
-        raise UsageError(f"sadsl: {', '.join(twice)} is set twice on the command line")
+    check_once(given)
     task = load_task(task_path(args.task), given)
     for d in task.warnings:
         err(render_diagnostic(d))

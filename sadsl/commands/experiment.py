@@ -7,7 +7,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .common import EXIT_ERRORS, EXIT_OK, EXIT_TOOL, EXIT_USAGE, UsageError, err, task_path
+from .common import (
+    EXIT_ERRORS,
+    EXIT_OK,
+    EXIT_TOOL,
+    EXIT_USAGE,
+    UsageError,
+    add_overrides,
+    check_once,
+    err,
+    parse_override,
+    task_path,
+)
 
 __all__ = ["QUICK_SEEDS", "add_parser", "run"]
 
@@ -62,6 +73,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="skip finished runs (in --out, default the latest runs/experiment-*)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/SVG plots")
+    add_overrides(p)  # --set: every task of the sweep
     where = p.add_argument_group("where runs execute (docs/cluster.md; needs sadsl[cluster])")
     where.add_argument(
         "--scheduler", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tcp://host:8786"
@@ -148,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
     methods = _csv_list(args.methods, str) or None
     seeds = _csv_list(args.seeds, int) or None
     configurations = _csv_list(args.configurations, str) or None
+    overrides = check_once([parse_override(t) for t in args.overrides])
     if seeds is not None and any(s < 0 for s in seeds):
         raise UsageError("sadsl: seeds must be non-negative integers")
     if args.dry_run:
@@ -164,7 +177,13 @@ def run(args: argparse.Namespace) -> int:
     try:
         # Resuming without a new plan continues exactly the sweep recorded in OUT/sweep.json.
         fresh_plan = bool(
-            args.tasks or methods or seeds or configurations or scale != 1.0 or args.engine
+            args.tasks
+            or methods
+            or seeds
+            or configurations
+            or overrides
+            or scale != 1.0
+            or args.engine
         )
         if args.resume and not fresh_plan:
             jobs = read_plan(out).jobs
@@ -178,6 +197,7 @@ def run(args: argparse.Namespace) -> int:
                 episodes_scale=scale,
                 engine=args.engine or "numba",
                 out_dir=out,
+                overrides=overrides,
             )[0]
         if not jobs:
             raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")

@@ -21,6 +21,7 @@ from typing import Any
 from ..errors import ArgumentValueError, NotApplicableError, SweepError
 from ..rl.methods import get_method
 from ..rl.tasks import PAPER_TASKS, Task, find_task
+from ..rl.tasks.located import Override
 from ..support.outputs import atomic_write_text
 
 __all__ = [
@@ -62,6 +63,17 @@ class Job:
     engine: str
     out_dir: str
     configuration: str = ""  # "": the task's [train] configuration
+    overrides: str = ""  # task-file keys set from outside (--set): JSON [[KEY, VALUE], ...]
+
+    def load(self) -> Task:
+        """The job's task: its file with the job's overrides applied."""
+        from ..api import load_task
+
+        return load_task(self.task_path, self.override_list())
+
+    def override_list(self) -> list[Override]:
+        pairs = json.loads(self.overrides) if self.overrides else []
+        return [Override(k, v, f"--set {k}={json.dumps(v)}") for k, v in pairs]
 
     @property
     def name(self) -> str:
@@ -73,9 +85,17 @@ class Job:
     def run_dir(self) -> Path:
         return Path(self.out_dir) / "runs" / self.name
 
-    def key(self) -> tuple[str, str, int, int, str, str]:
+    def key(self) -> tuple[str, str, int, int, str, str, str]:
         """What identifies the run within a plan (the out folder aside)."""
-        return (self.task, self.method, self.seed, self.episodes, self.engine, self.configuration)
+        return (
+            self.task,
+            self.method,
+            self.seed,
+            self.episodes,
+            self.engine,
+            self.configuration,
+            self.overrides,
+        )
 
 
 def _sha(data: bytes) -> str:
@@ -158,18 +178,23 @@ def plan_jobs(
     episodes_scale: float = 1.0,
     engine: str = "numba",
     out_dir: str | Path,
+    overrides: Sequence[Override] = (),
 ) -> tuple[list[Job], dict[str, Task]]:
     """The runs of a sweep: every task x configuration (its ``[train]`` and each
     ``[configurations.NAME]``, or the requested ones it has) x (requested and applicable)
-    method x seed (each task's first ``max_seeds`` seeds, when given)."""
+    method x seed (each task's first ``max_seeds`` seeds, when given).  ``overrides``
+    (``--set``) change keys of every task file, validated as the file is."""
     from ..api import load_task
 
     scale = check_scale(episodes_scale)
+    encoded = (
+        json.dumps([[f"{o.section}.{o.key}", o.value] for o in overrides]) if overrides else ""
+    )
     jobs: list[Job] = []
     loaded: dict[str, Task] = {}
     for ref in tasks:
         path = find_task(ref)
-        task = load_task(path)
+        task = load_task(path, tuple(overrides))
         loaded[task.name] = task
         wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
         for method in wanted:
@@ -192,6 +217,7 @@ def plan_jobs(
                             engine,
                             str(out_dir),
                             cfg.name if i else "",
+                            encoded,
                         )
                     )
     return jobs, loaded
@@ -269,13 +295,12 @@ def read_plan(out_dir: str | Path) -> Plan:
         fields = {f.name for f in dataclasses.fields(Job)} - {"out_dir"}
         jobs = []
         for r in data["runs"]:
-            if not isinstance(r, dict) or set(r) - {"out_dir", "configuration"} != fields - {
-                "configuration"
-            }:
+            optional = {"configuration", "overrides"}  # absent from older plans
+            if not isinstance(r, dict) or set(r) - {"out_dir"} - optional != fields - optional:
                 raise TypeError(r)
             strings = ("task_path", "task", "method", "engine")
-            if not all(isinstance(r[k], str) for k in strings) or not isinstance(
-                r.get("configuration", ""), str
+            if not all(isinstance(r[k], str) for k in strings) or not all(
+                isinstance(r.get(k, ""), str) for k in optional
             ):
                 raise TypeError(r)
             if not all(type(r[k]) is int and r[k] >= 0 for k in ("seed", "episodes")):

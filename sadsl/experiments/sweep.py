@@ -49,7 +49,6 @@ class SweepResult:
 def plan_work(jobs: Sequence[Job], tasks: Mapping[str, Task] | None = None) -> dict[str, RunWork]:
     """Each job's work (:mod:`sadsl.experiments.work`), by job name; each task is loaded
     (unless given) and its product built once."""
-    from ..api import load_task
     from ..rl.product import build_product
 
     sizes: dict[tuple[str, str], tuple[TrainConfig, int, int]] = {}
@@ -58,7 +57,7 @@ def plan_work(jobs: Sequence[Job], tasks: Mapping[str, Task] | None = None) -> d
     for job in jobs:
         key = (job.task, job.configuration)
         if key not in sizes:
-            task = (tasks or {}).get(job.task) or load_task(job.task_path)
+            task = (tasks or {}).get(job.task) or job.load()
             if job.task not in products:
                 product = build_product(task)
                 products[job.task] = (product.horizon, product.n_states)
@@ -82,12 +81,11 @@ def load_plan(out_dir: str | Path) -> list[Job]:
 
 
 def _load_tasks(jobs: Sequence[Job]) -> dict[str, Task]:
-    from ..api import load_task
 
     out: dict[str, Task] = {}
     for job in jobs:
         if job.task not in out:
-            out[job.task] = load_task(job.task_path)
+            out[job.task] = job.load()
     return out
 
 

@@ -48,11 +48,10 @@ def execute(job: Job, task: Task | None, numba_cache_dir: str | None = None) -> 
     unless the worker has one (numba is not loaded before the first run's training)."""
     if numba_cache_dir:
         setup_worker(numba_cache_dir)
-    from ..api import load_task
     from .run import curve_csv, train
 
     if task is None:
-        task = load_task(job.task_path)
+        task = job.load()
     if job.configuration:
         task = task.configured(job.configuration)
     queue = _QUEUE
