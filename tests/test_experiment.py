@@ -297,3 +297,28 @@ def test_set_overrides_every_task_of_the_sweep(
     err = capsys.readouterr().err
     assert "--set env.slip=5" in err and "[T005]" in err
     assert main([*args, "--set", "env.slip=0.2", "--set", "env.slip=0.3"]) == 2
+
+
+def test_report_holds_exactly_the_planned_runs(tmp_path: Path) -> None:
+    """Issue 19: the report reads the runs of the recorded plan only, and a damaged run
+    folder is left out with a note instead of a traceback."""
+    import shutil
+
+    from sadsl.experiments.report import load_runs
+
+    out = tmp_path / "sweep"
+    args = ["experiment", "reach", "--methods", "symbolic,sparse", "--seeds", "0",
+            "--configurations", "exact", "--set", "train.episodes=6", "--jobs", "1",
+            "--no-plots", "--out", str(out)]  # fmt: skip
+    assert main(args) == 0
+    runs = out / "runs"
+    assert len(load_runs(out)) == 2
+    shutil.copytree(runs / "reach__symbolic__0", runs / "other__symbolic__0")  # not planned
+    (runs / "reach__sparse__0" / "run.json").write_text("[]")  # damaged
+    notes: list[str] = []
+    kept = load_runs(out, notes.append)
+    assert [(r.task, r.method) for r in kept] == [("reach", "symbolic")]
+    assert any("outside the plan" in n and "other__symbolic__0" in n for n in notes)
+    assert any("damaged" in n and "reach__sparse__0" in n for n in notes)
+    (out / "sweep.json").unlink()  # without a plan: every readable folder
+    assert len(load_runs(out)) == 2

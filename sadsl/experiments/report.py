@@ -12,6 +12,7 @@ import itertools
 import json
 import math
 import statistics
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -66,18 +67,67 @@ class Run:
     configuration: str = DEFAULT_CONFIGURATION
 
 
-def load_runs(out_dir: str | Path) -> list[Run]:
-    """Every finished run under ``OUT/runs`` (those with a ``run.json``), sorted."""
-    runs = []
-    for run_json in sorted(Path(out_dir).glob("runs/*/run.json")):
-        summary = json.loads(run_json.read_text())
-        with open(run_json.parent / "curve.csv", newline="") as fh:
+def _planned(out_dir: Path) -> set[str] | None:
+    """The run folders ``OUT/sweep.json`` plans (None without a readable plan)."""
+    from ..errors import SweepError
+    from .plan import read_plan
+
+    if not (out_dir / "sweep.json").is_file():
+        return None
+    try:
+        return {job.name for job in read_plan(out_dir).jobs}
+    except SweepError:
+        return None
+
+
+def _read_run(run_dir: Path) -> Run | None:
+    """The run in ``run_dir``, or None when its files are missing or damaged."""
+    try:
+        summary = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
+        with open(run_dir / "curve.csv", newline="", encoding="utf-8") as fh:
             rows = list(csv.DictReader(fh))
         curve = {c: [float(r[c]) for r in rows] for c in CURVE_COLUMNS}
+        if not rows or not isinstance(summary, dict):
+            return None
         config = str(summary.get("configuration", DEFAULT_CONFIGURATION))
-        runs.append(
-            Run(summary["task"], summary["method"], int(summary["seed"]), summary, curve, config)
+        return Run(
+            str(summary["task"]),
+            str(summary["method"]),
+            int(summary["seed"]),
+            summary,
+            curve,
+            config,
         )
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+        return None
+
+
+def load_runs(out_dir: str | Path, note: Callable[[str], None] | None = None) -> list[Run]:
+    """The finished runs under ``OUT/runs``, sorted: those ``OUT/sweep.json`` plans when
+    it exists (a folder outside the plan is not reported), each with a readable
+    ``run.json`` and ``curve.csv``; ``note`` is told what is left out and why."""
+    d = Path(out_dir)
+    planned = _planned(d)
+    runs, outside, damaged = [], [], []
+    for run_json in sorted(d.glob("runs/*/run.json")):
+        name = run_json.parent.name
+        if planned is not None and name not in planned:
+            outside.append(name)
+            continue
+        run = _read_run(run_json.parent)
+        if run is None:
+            damaged.append(name)
+        else:
+            runs.append(run)
+    tell = note or (lambda _msg: None)
+    if outside:
+        shown = ", ".join(outside[:5]) + (" ..." if len(outside) > 5 else "")
+        tell(f"note: {len(outside)} run folder(s) outside the plan in sweep.json are not "
+             f"reported: {shown}")  # fmt: skip
+    if damaged:
+        shown = ", ".join(damaged[:5]) + (" ..." if len(damaged) > 5 else "")
+        tell(f"note: {len(damaged)} run folder(s) with damaged files are not reported "
+             f"(redo them with 'sadsl experiment --resume'): {shown}")  # fmt: skip
     return runs
 
 
@@ -202,8 +252,8 @@ def _summarise(task: str, method: str, configuration: str, runs: list[Run]) -> M
     )
 
 
-def build_report(out_dir: str | Path) -> Report:
-    runs = load_runs(out_dir)
+def build_report(out_dir: str | Path, note: Callable[[str], None] | None = None) -> Report:
+    runs = load_runs(out_dir, note)
     groups: dict[tuple[str, str, str], list[Run]] = {}
     for r in runs:
         groups.setdefault((r.task, r.configuration, r.method), []).append(r)

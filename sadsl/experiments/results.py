@@ -177,7 +177,7 @@ def write_results(
 
     tell = note or (lambda _msg: None)
     d = Path(out)
-    report = build_report(d)
+    report = build_report(d, tell)
     known = frozenset(method_names())
     claim_list = load_claims(claims, methods=known) if claims is not None else bundled_claims()
     try:
