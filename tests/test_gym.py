@@ -612,5 +612,5 @@ def test_shaping_constants_must_be_finite(key: str, value: float) -> None:
 
     from sadsl.gym.options import GymArgumentError
 
-    with pytest.raises(GymArgumentError, match=f"{key} must be a finite number"):
+    with pytest.raises(GymArgumentError, match=f"{key} must be a finite number, got"):
         gym.make("sadsl/Reach-v0", gamma=1.0, **{key: value})

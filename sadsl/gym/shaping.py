@@ -33,7 +33,6 @@ wrappers); the other defaults are those of :class:`sadsl.rl.TrainConfig`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -41,6 +40,7 @@ from ..compile import CompiledSpec
 from ..errors import Diagnostic
 from ..rl.methods import Potentials, get_method, methods, shaped_reward
 from ..rl.tasks import TrainConfig
+from ..support.values import NON_NEGATIVE, PROBABILITY, collect
 from .options import GymArgumentError
 
 __all__ = ["DEFAULTS", "FailurePotential", "Shaping", "shaping_method_names"]
@@ -54,6 +54,16 @@ DEFAULTS = TrainConfig()
 def shaping_method_names() -> tuple[str, ...]:
     """The registered methods that shape the product (usable as ``reward=``)."""
     return tuple(name for name, m in methods().items() if m.shapes_the_product)
+
+
+class _Messages:
+    """Collects ``NAME message`` lines from the numeric layer's reporter calls."""
+
+    def __init__(self, out: list[str], name: str) -> None:
+        self.out, self.name = out, name
+
+    def add(self, code: str, key: str | None, message: str, hint: str | None = None) -> None:
+        self.out.append(f"{self.name} {message}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,19 +100,14 @@ class Shaping:
             problems.append(
                 f'failure_potential must be "zero" or "reject", got {train.failure_potential!r}'
             )
-        for key, lo, hi in (
-            ("d_max", 0.0, None),
-            ("reward_scale", 0.0, None),
-            ("discount", 0.0, 1.0),
-            ("kappa", 0.0, None),
-        ):
-            value = getattr(train, key)
-            ok = isinstance(value, int | float) and not isinstance(value, bool)
-            ok = ok and math.isfinite(value)  # NaN passes every comparison below
-            if not (ok and value >= lo and (hi is None or value <= hi)):
-                where = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
-                name = "gamma" if key == "discount" else key
-                problems.append(f"{name} must be a finite number {where}, got {value!r}")
+        for key, bounds in (
+            ("d_max", NON_NEGATIVE),
+            ("reward_scale", NON_NEGATIVE),
+            ("discount", PROBABILITY),
+            ("kappa", NON_NEGATIVE),
+        ):  # the task files' numeric layer (sadsl.support.values): NaN and inf refused
+            name = "gamma" if key == "discount" else key
+            collect(_Messages(problems, name), key, getattr(train, key), bounds)
         if problems:
             raise GymArgumentError([Diagnostic("error", "G015", p, None) for p in problems])
         potentials_of = get_method(method).potentials
