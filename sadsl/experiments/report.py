@@ -35,6 +35,7 @@ __all__ = [
     "load_runs",
     "pooled",
     "summary_markdown",
+    "tau_lines",
     "write_tables",
 ]
 
@@ -369,12 +370,20 @@ def summary_markdown(report: Report, wall_seconds: float | None = None, images: 
                 f"{statistics.fmean(s.auc):.3f} | {s.wall_seconds:.1f} | "
                 f"{s.steps_per_second:,.0f} |"
             )
-        for s in rows:
-            if s.extra.get("reachable_states") is not None:
-                lines += [
-                    "",
-                    f"tau-MDP: tau = {s.extra.get('tau')}, reachable states "
-                    f"{s.extra['reachable_states']:,}, "
-                    f"visited {s.extra.get('visited_states', 0):,}.",
-                ]
+        lines += tau_lines(rows)
     return "\n".join(lines) + "\n"
+
+
+def tau_lines(rows: list[MethodSummary], configurations: bool = False) -> list[str]:
+    """The tau-MDP's state counts under a task's table (per configuration, if asked)."""
+    out: list[str] = []
+    for s in rows:
+        if s.extra.get("reachable_states") is not None:
+            where = f" ({s.configuration})" if configurations else ""
+            out += [
+                "",
+                f"tau-MDP{where}: tau = {s.extra.get('tau')}, reachable states "
+                f"{s.extra['reachable_states']:,}, "
+                f"visited {s.extra.get('visited_states', 0):,}.",
+            ]
+    return out

@@ -17,7 +17,15 @@ from typing import TYPE_CHECKING, Any
 
 from ..rl.learners import wilson
 from ..support.outputs import atomic_write_text
-from .report import SUMMARY_FORMAT, THRESHOLDS, Report, build_report, summary_markdown, write_tables
+from .report import (
+    SUMMARY_FORMAT,
+    THRESHOLDS,
+    Report,
+    build_report,
+    summary_markdown,
+    tau_lines,
+    write_tables,
+)
 
 if TYPE_CHECKING:
     from .claims import Claim
@@ -151,14 +159,7 @@ def results_markdown(
                     f"| {p.configuration} | {p.a} vs {p.b} | {_ci(p.improvement, 2)} | "
                     f"{_ci(p.difference)} | {p.p_value:.2g} | {p.p_holm:.2g} |"
                 )
-        for s in rows:
-            if s.extra.get("reachable_states") is not None:
-                lines += [
-                    "",
-                    f"tau-MDP ({s.configuration}): tau = {s.extra.get('tau')}, reachable "
-                    f"states {s.extra['reachable_states']:,}, "
-                    f"visited {s.extra.get('visited_states', 0):,}.",
-                ]
+        lines += tau_lines(rows, configurations=True)
         lines.append("")
     return "\n".join(lines).rstrip("\n") + "\n"
 

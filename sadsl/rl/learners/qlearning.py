@@ -155,6 +155,13 @@ class Engine:
             k.n_q_states if k.eps_glie > 0 else 0,
         )
 
+    def _values(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The published values of the acting table ``q`` (in place): Double Q-learning
+        acts on the sum of its two tables and publishes their mean."""
+        if self.inputs.double:
+            q /= 2
+        return q
+
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
     ) -> tuple[int, int]:
@@ -205,9 +212,7 @@ class PythonEngine(Engine):
 
     def q_table(self) -> NDArray[np.float64]:
         q = np.array(self.Q, dtype=np.float64).reshape(-1, self.inputs.n_actions)
-        if self.inputs.double:
-            q /= 2  # the mean of the two tables
-        return to_published(q, self.inputs.tables.n_states)
+        return to_published(self._values(q), self.inputs.tables.n_states)
 
     def caches(self) -> tuple[Any, Any, Any, Any, Any]:
         return self.Q, self.M, self.C, self.F, self.T
@@ -257,17 +262,12 @@ class NumbaEngine(Engine):
         )  # fmt: skip
 
     def q_table(self) -> NDArray[np.float64]:
-        q = to_published(self.q_view(), self.inputs.tables.n_states)
-        if self.inputs.double:
-            q /= 2  # the mean of the two tables
-        return q
+        return self._values(to_published(self.q_view(), self.inputs.tables.n_states))
 
     def final_q(self) -> NDArray[np.float64]:
         """The engine's own table, reordered in place (no 45 MB copy); the engine is
         done with it."""
-        q = publish_in_place(self.q_view(), self.inputs.tables.n_states)
-        if self.inputs.double:
-            q /= 2
+        q = self._values(publish_in_place(self.q_view(), self.inputs.tables.n_states))
         self.Q = np.zeros(0)
         return q
 
