@@ -64,7 +64,7 @@ def _rewards(k: KernelInputs, ns: np.ndarray, end: np.ndarray, timeout: bool) ->
     pot = k.potential[:, None, None]
     live = k.scale * (pot - k.gamma * k.potential[ns])
     acc = k.d_max + k.scale * (pot - k.gamma * k.accept_potential)
-    fail = k.scale * (pot - k.gamma * k.fail_potential) + 0 * live
+    fail = np.broadcast_to(k.scale * (pot - k.gamma * k.fail_potential), live.shape)
     r = np.where(end == 1, acc, np.where(end == 2, fail, live))
     if timeout:
         r = np.where(end == 0, fail, r)
