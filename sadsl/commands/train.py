@@ -56,7 +56,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
 
     from ..experiments.progress import Progress
     from ..experiments.run import run_dir_name, train, write_run
@@ -65,12 +64,9 @@ def run(args: argparse.Namespace) -> int:
 
     task = load_task_args(args, {"episodes": ("--episodes", "train.episodes")})
     base = task.train.name
-    if args.configuration is not None:
-        budget = task.train.episodes  # --episodes (validated) also sets the configuration's
+    if args.configuration is not None:  # overrides (--set, --episodes) apply on top of it
         task = task.configured(args.configuration)
-        if args.episodes is not None:
-            task = dataclasses.replace(task, train=dataclasses.replace(task.train, episodes=budget))
-    episodes = task.train.episodes
+    episodes = task.train.episodes_of(args.method)
     product = build_product(task)
     cfg = task.train
     work = run_work(
@@ -117,6 +113,8 @@ def run(args: argparse.Namespace) -> int:
         f"({s['exact_reused']} of {s['checkpoints']} exact values reused)",
     ]
     for key, value in record.extra.items():
+        if key == "protocol":  # every key of the protocol: in run.json
+            continue
         if key != "overrides" or args.overrides:  # shown when --set was given
             lines.append(f"  {key}: {value}")
     files = "curve.csv, run.json" + (", q.npy" if record.q is not None else "")

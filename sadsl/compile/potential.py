@@ -30,7 +30,7 @@ from ..regions import Metric, Point, Space, contains, vpd
 from ..symbolic import SymbolicAutomaton
 from .grid import box_slices, grid_shape, vpd_grid
 
-__all__ = ["dense_tables", "diameter", "potential_at", "successor_at"]
+__all__ = ["authors_potential_at", "dense_tables", "diameter", "potential_at", "successor_at"]
 
 
 def diameter(space: Space, metric: Metric) -> float:
@@ -113,3 +113,56 @@ def potential_at(
             continue
         best = min(best, float(vpd(point, e.region, metric)) + phi_sym[i])
     return best
+
+
+def authors_potential_at(
+    auto: SymbolicAutomaton,
+    eta: Sequence[float],
+    phi_sym: Sequence[float],
+    q: int,
+    point: Point,
+    metric: Metric,
+    cap: float,
+) -> float:
+    """The potential the authors' code computes (SEMANTICS.md D3.3, D3.5, pitfall P4), at
+    one valuation, with the exact vpd of D1.6 (their own vpd, D1.9, reads the syntax of the
+    z3-minimised guards of their SPOT automata, which sadsl's automata do not have):
+
+    * an edge is skipped iff ``vpd == 0`` and ``eta_bar(q) == eta_bar(q')`` (eta capped at
+      eta_max), the code's filter;
+    * an infinite Phi_sym counts as ``cap`` (their d_max);
+    * with every edge skipped (the accepting and the rejecting sinks) Phi is ``cap``.
+
+    >>> import sadsl
+    >>> c = sadsl.compile_spec(sadsl.load("specs/reach.sa"))
+    >>> [authors_potential_at(c.automaton, c.eta, c.phi_sym, q, (0, 0), "l1", 12.0)
+    ...  for q in (c.initial, c.accepting, c.rejecting)]
+    [8.0, 12.0, 12.0]
+    """
+    return float(authors_potentials(auto, eta, phi_sym, [point], metric, cap)[q, 0])
+
+
+def authors_potentials(
+    auto: SymbolicAutomaton,
+    eta: Sequence[float],
+    phi_sym: Sequence[float],
+    points: Sequence[Point],
+    metric: Metric,
+    cap: float,
+) -> NDArray[np.float64]:
+    """:func:`authors_potential_at` of every location (rows) at every point (columns)."""
+    eta_max = 1 + max((e for e in eta if math.isfinite(e)), default=0.0)
+    bar = [min(e, eta_max) for e in eta]
+    out = np.full((auto.n_locations, len(points)), np.inf)
+    for i, e in enumerate(auto.edges):
+        ps = phi_sym[i] if math.isfinite(phi_sym[i]) else cap
+        same = bar[e.src] == bar[e.dst]
+        row = out[e.src]
+        for j, point in enumerate(points):
+            d = float(vpd(point, e.region, metric))
+            if d == 0 and same:
+                continue
+            if d + ps < row[j]:
+                row[j] = d + ps
+    out[np.isinf(out)] = cap
+    return out

@@ -213,7 +213,7 @@ def plan_jobs(
                             task.name,
                             method,
                             int(seed),
-                            _scaled(cfg.episodes, scale),
+                            _scaled(cfg.episodes_of(method), scale),
                             engine,
                             str(out_dir),
                             cfg.name if i else "",

@@ -12,6 +12,7 @@ their start uniforms).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import time
@@ -28,7 +29,7 @@ from ..rl.learners.factory import make_learner
 from ..rl.learners.qlearning import ENGINES
 from ..rl.methods import get_method, method_names
 from ..rl.product import Product, build_product
-from ..rl.tasks import Task
+from ..rl.tasks import Task, TrainConfig
 from ..support.arguments import arg, check_choice, check_instance
 from ..support.outputs import atomic_write_bytes, atomic_write_text
 from ..support.values import EPISODES, SEED
@@ -219,7 +220,18 @@ def train(
     record.extra = learner.extra()
     if task.overrides:  # the keys set from outside the task file (--set, load_task(...))
         record.extra["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
+    record.extra["protocol"] = protocol(cfg, n_episodes)
     return record
+
+
+def protocol(cfg: TrainConfig, episodes: int) -> dict[str, Any]:
+    """The protocol a run used, every key with its effective value (JSON): the task
+    file's ``[train]`` table, its configuration and any override applied."""
+    out: dict[str, Any] = json.loads(json.dumps(dataclasses.asdict(cfg)))
+    out["episodes"] = episodes
+    out["configuration"] = out.pop("name")
+    out["method_episodes"] = dict(cfg.method_episodes)
+    return out
 
 
 def _checked(
@@ -230,7 +242,7 @@ def _checked(
     assert isinstance(task, Task)
     check_choice(arg("sadsl.train", "method"), method, method_names())
     check_choice(arg("sadsl.train", "engine"), engine, ENGINES)
-    n = task.train.episodes if episodes is None else episodes
+    n = task.train.episodes_of(str(method)) if episodes is None else episodes
     return EPISODES.check(arg("sadsl.train", "episodes"), n), SEED.check(
         arg("sadsl.train", "seed"), seed
     )

@@ -96,7 +96,7 @@ class Shaping:
                 [Diagnostic("error", "G014", message, None, f"use one of {listed}")]
             )
         problems = []
-        if train.failure_potential not in ("zero", "reject"):
+        if str(train.failure_potential) not in ("zero", "reject"):  # a Literal, unless forged
             problems.append(
                 f'failure_potential must be "zero" or "reject", got {train.failure_potential!r}'
             )

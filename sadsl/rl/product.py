@@ -24,7 +24,13 @@ from ..errors import Diagnostic, TaskError
 from .envs.mdp import FiniteMDP
 from .tasks.task import Task
 
-__all__ = ["MAX_PRODUCT_CELLS", "Product", "build_product", "spec_on_states"]
+__all__ = [
+    "MAX_PRODUCT_CELLS",
+    "Product",
+    "authors_potential_on_states",
+    "build_product",
+    "spec_on_states",
+]
 
 MAX_PRODUCT_CELLS = 200_000_000  # product states x actions x outcomes in the tables at most
 
@@ -204,6 +210,34 @@ def spec_on_states(
             phi[q, j] = compiled.potential_at(q, point)
     inverse = inverse.reshape(-1)
     return delta[:, inverse], phi[:, inverse]
+
+
+def authors_potential_on_states(
+    compiled: CompiledSpec, mdp: FiniteMDP, cap: float
+) -> NDArray[np.float64]:
+    """The authors' potential (:func:`sadsl.compile.potential.authors_potentials`) over
+    product states ``[q * n_env_states + s]``, with ``cap`` (their d_max) where theirs
+    has it."""
+    from ..compile.potential import authors_potentials
+
+    variables = compiled.space.variables
+    values = mdp.labels[:, [mdp.label_names.index(v.name) for v in variables]]
+    points, inverse = np.unique(values, axis=0, return_inverse=True)
+    as_points = [
+        tuple(
+            int(x) if v.kind == "int" else Fraction(x) for v, x in zip(variables, row, strict=True)
+        )
+        for row in points.tolist()
+    ]
+    table = authors_potentials(
+        compiled.automaton,
+        compiled.eta.tolist(),
+        compiled.phi_sym.tolist(),
+        as_points,
+        compiled.metric,
+        float(cap),
+    )
+    return np.ascontiguousarray(table[:, inverse.reshape(-1)].reshape(-1))
 
 
 def build_product(task: Task, compiled: CompiledSpec | None = None) -> Product:

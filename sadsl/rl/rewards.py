@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .methods import get_method, shaped_reward
-from .product import Product
+from .product import Product, authors_potential_on_states
 from .tasks import TrainConfig
 
 __all__ = ["RewardTables", "reward_tables"]
@@ -70,7 +70,12 @@ def reward_tables(product: Product, method: str, train: TrainConfig) -> RewardTa
     pots = m.potentials(product.compiled, train)
     per_state = np.repeat(np.asarray(pots.location, dtype=np.float64), product.n_env_states)
     if pots.phi_weight:
-        per_state = per_state + pots.phi_weight * product.potential
+        phi = (
+            product.potential
+            if pots.authors_cap is None
+            else authors_potential_on_states(product.compiled, product.mdp, pots.authors_cap)
+        )
+        per_state = per_state + pots.phi_weight * phi
     return RewardTables(
         method,
         np.ascontiguousarray(per_state, dtype=np.float64),

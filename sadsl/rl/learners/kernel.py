@@ -91,6 +91,10 @@ def train_kernel(
     lr_floor: float,
     lr_omega: float,
     n_uniforms: int,
+    ties_first: bool,
+    authors: bool,
+    eps_first: float,
+    lr_offset: int,
     step0: int,
 ) -> tuple[int, int]:
     """Train ``n_episodes`` episodes; returns (steps taken, accepted episodes).
@@ -112,7 +116,15 @@ def train_kernel(
     global step t; 2: ``max(floor, n(x,a) ** -omega)`` over the visits ``VISITS`` of the
     pair (this one included).  ``eps_glie > 0``: epsilon = ``min(1, eps_glie / n(x))``
     over the visits ``SEEN`` of the row (GLIE, Singh et al. 2000), else the linear
-    schedule.
+    schedule; ``eps_first >= 0`` replaces epsilon at global step 0.  The inverse step size
+    is ``max(floor, 1/(t + 1 + lr_offset))``.
+
+    The authors' learner (SEMANTICS.md 5.6, 7.3): ``ties_first`` breaks greedy ties to the
+    lowest action index (``numpy.argmax``) instead of at random; ``authors`` computes the
+    update as their code does, ``Q += alpha (r + gamma (max Q[x'] - Q))`` with the reward
+    ``[x' accepting] d_max + scale (P(x) - P(x'))``, bootstrapping on every step (their
+    update ignores ``done``; time-less states only).  ``END[x'] == 3`` marks acceptance that
+    does not end the episode (``acceptance = "every_step"``): every step into it pays d_max.
     """
     masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
     double = len(QA) > 0
@@ -142,14 +154,16 @@ def train_kernel(
                 eps = eps_end
             else:
                 eps = eps_start + eps_slope * step / eps_steps
+            if step == 0 and eps_first >= 0.0:
+                eps = eps_first
             c = C[qi]  # (greedy_rank, written out: a call per step slows the reference)
-            if rand[ub] < eps or c == n_actions:
+            if rand[ub] < eps or (c == n_actions and not ties_first):
                 a = int(rand[ub + 1] * n_actions)
                 if a == n_actions:
                     a -= 1
             else:
                 a = F[qi]
-                if c > 1:  # a partial tie: the j-th maximiser
+                if c > 1 and not ties_first:  # a partial tie: the j-th maximiser
                     j = int(rand[ub + 1] * c)
                     if j == c:
                         j -= 1
@@ -165,7 +179,26 @@ def train_kernel(
                 k += 1
             s2 = NS[k]
             end = END[s2]
-            if end:
+            if end == 3 and END[s] != 3:  # entering acceptance that goes on
+                accepted += 1
+            if authors:  # their reward and update, bootstrapping on every step
+                qi2 = s2 * horizon + t + 1 if tis else s2
+                pot2 = POT[s2]
+                reward = scale * (pot_s - pot2)
+                if end == 1 or end == 3:
+                    reward = d_max + reward
+                    if end == 1:
+                        accepted += 1
+                target = reward
+                nxt = M[qi2]
+                if end == 3:
+                    end = 0  # acceptance goes on
+            elif end == 3:  # acceptance goes on (needs a bootstrapped time-out)
+                qi2 = s2 * horizon + t + 1 if tis else s2
+                pot2 = POT[s2]
+                target = d_max + scale * (pot_s - gamma * pot2) + gamma * M[qi2]
+                end = 0
+            elif end:
                 if end == 1:
                     target = d_max + scale * (pot_s - gamma * acc_pot)
                     accepted += 1
@@ -190,7 +223,7 @@ def train_kernel(
             if lr_kind == 0:
                 lr = lr_value
             elif lr_kind == 1:
-                lr = 1.0 / (step + 1)
+                lr = 1.0 / (step + 1 + lr_offset)
                 if lr < lr_floor:
                     lr = lr_floor
             else:
@@ -206,6 +239,8 @@ def train_kernel(
                 else:
                     QB[at] += lr * (target - QB[at])
                 new = QA[at] + QB[at]
+            elif authors:
+                new = old + lr * (target + gamma * (nxt - old))
             else:
                 new = old + lr * (target - old)
             Q[at] = new

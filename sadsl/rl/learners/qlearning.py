@@ -53,6 +53,10 @@ class KernelInputs:
     lr_omega: float
     eps_glie: float  # > 0: epsilon = min(1, eps_glie / visits of the state)
     double: bool  # Double Q-learning
+    ties_first: bool = False  # greedy ties to the lowest action (the authors' argmax)
+    authors: bool = False  # the authors' update, Q += alpha (r + gamma (max Q' - Q))
+    eps_first: float = -1.0  # >= 0: epsilon of the very first step
+    lr_offset: int = 0  # inverse step size max(floor, 1 / (t + 1 + lr_offset))
 
     @property
     def n_uniforms(self) -> int:
@@ -98,6 +102,10 @@ class KernelInputs:
             self.lr_floor,
             self.lr_omega,
             self.n_uniforms,
+            self.ties_first,
+            self.authors,
+            self.eps_first,
+            self.lr_offset,
         )
 
 
@@ -112,7 +120,7 @@ def kernel_inputs(
     budget = episodes * product.horizon
     return KernelInputs(
         tables=tables,
-        end=tables.end(train.terminate_on_reject),
+        end=tables.end(train.terminate_on_reject, train.acceptance == "every_step"),
         potential=rewards.potential,
         accept_potential=rewards.accept_potential,
         fail_potential=rewards.fail_potential,
@@ -130,6 +138,10 @@ def kernel_inputs(
         lr_omega=train.learning_rate.omega,
         eps_glie=train.epsilon.c if train.epsilon.kind == "glie" else 0.0,
         double=train.learner == "double",
+        ties_first=train.ties == "first",
+        authors=train.update == "authors",
+        eps_first=-1.0 if train.epsilon.first_step is None else train.epsilon.first_step,
+        lr_offset=train.learning_rate.offset,
     )
 
 
@@ -335,6 +347,7 @@ class QLearner:
         self.start_uniforms = len(product.starts) > 1
         self.time_in_state = self.inputs.time_in_state
         self.evaluator = Evaluator(tables, self.inputs.time_in_state, self.engine)
+        self.ties_first = self.inputs.ties_first
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None
@@ -346,7 +359,11 @@ class QLearner:
         return self.evaluator.reused
 
     def checkpoint(self, pool: NDArray[np.float64]) -> None:
+        """Fix the greedy policy; ties broken by ``pool``, or to the lowest action with
+        ``ties = "first"`` (a pool of zeros picks the first maximiser)."""
         ev = self.evaluator
+        if self.ties_first:
+            pool = np.zeros_like(pool)
         ev.checkpoint(*self.learner.caches(), pool.tolist() if ev.lists else pool)
 
     def sampled(self, u: NDArray[np.float64], ustart: NDArray[np.float64] | None) -> int:

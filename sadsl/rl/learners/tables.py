@@ -40,10 +40,14 @@ class ProductTables:
     n_actions: int
     n_outcomes: int
 
-    def end(self, terminate_on_reject: bool) -> NDArray[np.int64]:
-        """Per state: 1 entering it accepts, 2 it ends the episode otherwise, 0 it goes on."""
+    def end(self, terminate_on_reject: bool, accept_goes_on: bool = False) -> NDArray[np.int64]:
+        """Per state: 1 entering it accepts (3 when acceptance does not end the episode,
+        ``acceptance = "every_step"``), 2 it ends the episode otherwise, 0 it goes on."""
         failed = self.fail | self.reject if terminate_on_reject else self.fail
-        out: NDArray[np.int64] = np.where(self.accept, 1, np.where(failed, 2, 0)).astype(np.int64)
+        accept = 3 if accept_goes_on else 1
+        out: NDArray[np.int64] = np.where(self.accept, accept, np.where(failed, 2, 0)).astype(
+            np.int64
+        )
         return out
 
     @property

@@ -43,6 +43,9 @@ class Potentials:
     phi_weight: float
     accept: float
     worst: float
+    #: not None: Phi is the authors' potential (SEMANTICS.md D3.5) with this value (their
+    #: d_max) at the accepting and dead locations and for an infinite Phi_sym
+    authors_cap: float | None = None
 
     def at(self, q: int, phi: float) -> float:
         """P(s, q) given the location and the symbolic potential Phi(s, q)."""

@@ -14,10 +14,16 @@ __all__ = ["METHOD"]
 
 
 def potentials(compiled: CompiledSpec, train: TrainConfig) -> Potentials:
-    """P = Phi(s, q) (paper eq. true-potential), P_acc = Phi(q_F) = 0, largest Phi_rej."""
+    """P = Phi(s, q) (paper eq. true-potential), P_acc = Phi(q_F) = 0, largest Phi_rej;
+    with ``potential = "authors"`` the code's Phi (SEMANTICS.md D3.5, P4), which is d_max
+    at the accepting and the rejecting sinks."""
     import numpy as np
 
-    return Potentials(np.zeros(compiled.n_locations), 1.0, 0.0, float(compiled.phi_rej))
+    zeros = np.zeros(compiled.n_locations)
+    if train.potential == "authors":
+        cap = float(train.d_max)
+        return Potentials(zeros, 1.0, cap, cap, authors_cap=cap)
+    return Potentials(zeros, 1.0, 0.0, float(compiled.phi_rej))
 
 
 METHOD = Method(

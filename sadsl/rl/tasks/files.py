@@ -77,6 +77,11 @@ def parse_task(
         section = data.setdefault(o.section, {})
         if isinstance(section, dict):
             section[o.key] = o.value
+    set_here = {(o.section, o.key) for o in overrides}
+    if ("train", "episodes") in set_here and ("train", "method_episodes") not in set_here:
+        train_section = data.get("train")
+        if isinstance(train_section, dict):  # a new budget is every method's budget
+            train_section.pop("method_episodes", None)
     schema = _schema()
     _unknown_keys(data, schema, errs)
     task_t, env_t, train_t = (_table(data, k) for k in ("task", "env", "train"))
@@ -100,7 +105,8 @@ def parse_task(
     mdp = _load_env(env_t, errs)
     horizon = _horizon(env_t, errs)
     train = load_train(train_t, errs)
-    variants = load_configurations(data.get("configurations"), train_t, train, errs)
+    forced = {o.key: o.value for o in overrides if o.section == "train"}
+    variants = load_configurations(data.get("configurations"), train_t, train, errs, forced)
     task = None
     if spec is not None and mdp is not None and horizon is not None and not errs.diags:
         start_key = next((k for k in ("start", "map", "id") if k in env_t), "type")

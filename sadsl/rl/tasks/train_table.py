@@ -47,11 +47,33 @@ TRAIN_KEYS = frozenset(
         "methods",
         "learner",
         "configuration",
+        "method_episodes",
+        "acceptance",
+        "ties",
+        "update",
+        "potential",
     }
 )
 
 _INT_BOUNDS = {"episodes": EPISODES, "eval_rollouts": ROLLOUTS}
 _OMEGA = Bounds(0.5, 1.0, lo_open=True)
+_OFFSET = Bounds(0, 10**9, integer=True)
+#: The keys that take one of a few words: key -> (the words, what each means).
+_CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
+    "learner": (("q", "double"), '"q": Q-learning; "double": Double Q-learning (two tables)'),
+    "failure_potential": (("zero", "reject"), "the potential of failed terminations"),
+    "acceptance": (
+        ("terminal", "every_step"),
+        '"terminal": the episode ends on acceptance, d_max paid once; "every_step": the '
+        "authors' code, acceptance goes on and pays d_max per step",
+    ),
+    "ties": (("random", "first"), "greedy ties: uniformly at random, or the lowest action"),
+    "update": (
+        ("standard", "authors"),
+        '"authors": Q += alpha (r + gamma (max Q\' - Q)) (SEMANTICS.md 5.6)',
+    ),
+    "potential": (("exact", "authors"), "the symbolic potential: SEMANTICS.md D3.4 or D3.5"),
+}
 #: Keys a ``[configurations.NAME]`` table may change (everything but the seeds, the
 #: methods and the name: a configuration is compared with the others on the same runs).
 CONFIGURATION_KEYS = TRAIN_KEYS - {"seeds", "methods", "configuration"}
@@ -125,25 +147,21 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
                 "time_in_state",
                 f'must be true, false or "auto", got {t["time_in_state"]!r}',
             )
-    if "learner" in t:
-        if t["learner"] not in ("q", "double"):
-            errs.add(
-                "T005",
-                "train",
-                "learner",
-                f'must be "q" or "double", got {t["learner"]!r}',
-                '"q": Q-learning; "double": Double Q-learning (two tables)',
-            )
+    for key, (words, meaning) in _CHOICES.items():
+        if key not in t:
+            continue
+        if t[key] in words:
+            vals[key] = t[key]
         else:
-            vals["learner"] = t["learner"]
-    if "failure_potential" in t:
-        if t["failure_potential"] not in ("zero", "reject"):
-            bad = t["failure_potential"]
-            errs.add(
-                "T005", "train", "failure_potential", f'must be "zero" or "reject", got {bad!r}'
-            )
-        else:
-            vals["failure_potential"] = t["failure_potential"]
+            shown = " or ".join(f'"{w}"' for w in words)
+            errs.add("T005", "train", key, f"must be {shown}, got {t[key]!r}", meaning)
+    if vals.get("update") == "authors" and vals.get("learner", d.learner) != "q":
+        errs.add(
+            "T005",
+            "train",
+            "update",
+            'the authors\' update is plain Q-learning: it cannot go with learner = "double"',
+        )
     if "timeout" in t:
         if t["timeout"] not in ("terminal", "bootstrap"):
             msg = f'must be "terminal" or "bootstrap", got {t["timeout"]!r}'
@@ -159,6 +177,23 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
             )
         else:
             vals["timeout"] = t["timeout"]
+    timeless = t.get("time_in_state", d.time_in_state) is False
+    if vals.get("update") == "authors" and not timeless:
+        errs.add(
+            "T005",
+            "train",
+            "update",
+            "the authors' update bootstraps on every step: it needs time_in_state = false "
+            "(their states are (s, q))",
+        )
+    if vals.get("acceptance") == "every_step" and vals.get("timeout", d.timeout) != "bootstrap":
+        errs.add(
+            "T005",
+            "train",
+            "acceptance",
+            'acceptance that goes on needs timeout = "bootstrap" (and time_in_state = false)',
+            "an accepted run still runs to the time-out, which must not read as a failure",
+        )
     if "seeds" in t:
         s = t["seeds"]
         if not isinstance(s, list) or not s or not all(is_int(x) and x >= 0 for x in s):
@@ -184,6 +219,10 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
                 )
             else:
                 vals["methods"] = tuple(m)
+    if "method_episodes" in t:
+        budgets = _method_episodes(t["method_episodes"], vals.get("methods", d.methods), errs)
+        if budgets is not None:
+            vals["method_episodes"] = budgets
     if "learning_rate" in t:
         lr = t["learning_rate"]
         if is_num(lr) and 0 < lr <= 1:
@@ -204,15 +243,53 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
 
 
 _LR_FORMS = (
-    'a number in (0, 1], { schedule = "inverse", floor = 0.01 } or '
+    'a number in (0, 1], { schedule = "inverse", floor = 0.01, offset = 0 } or '
     '{ schedule = "visits", omega = 0.8, floor = 0.0 }'
 )
+
+
+def _method_episodes(
+    value: Any, methods: tuple[str, ...], errs: Errors
+) -> tuple[tuple[str, int], ...] | None:
+    """``{ METHOD = EPISODES, ... }``: per-method budgets, for methods the task runs."""
+    if not isinstance(value, dict):
+        errs.add(
+            "T004",
+            "train",
+            "method_episodes",
+            f"must be a table of method = episodes, got {value!r}",
+            "e.g. method_episodes = { sparse = 50000 }",
+        )
+        return None
+    section = SectionProblems(errs, "train")
+    out: list[tuple[str, int]] = []
+    ok = True
+    for name, n in value.items():
+        if name not in methods:
+            errs.add(
+                "T005",
+                "train",
+                "method_episodes",
+                f"names {name!r}, which is not one of the task's methods",
+                "the task runs " + ", ".join(methods),
+            )
+            ok = False
+            continue
+        v = collect(section, "method_episodes", n, EPISODES, what=name)
+        if v is None:
+            ok = False
+        else:
+            out.append((str(name), int(v)))
+    return tuple(out) if ok else None
 
 
 def _learning_rate(lr: Any, errs: Errors) -> LearningRate | None:
     """A scheduled step size: ``inverse`` (over the global step) or ``visits`` (per
     state-action pair, alpha = max(floor, n^-omega))."""
-    keys = {"inverse": {"schedule", "floor"}, "visits": {"schedule", "floor", "omega"}}
+    keys = {
+        "inverse": {"schedule", "floor", "offset"},
+        "visits": {"schedule", "floor", "omega"},
+    }
     kind = lr.get("schedule") if isinstance(lr, dict) else None
     if kind not in keys or not set(lr) <= keys[kind]:
         errs.add("T004", "train", "learning_rate", f"must be {_LR_FORMS}, got {lr!r}")
@@ -231,9 +308,10 @@ def _learning_rate(lr: Any, errs: Errors) -> LearningRate | None:
         what="omega",
         hint="n^-omega converges for omega in (1/2, 1] (Even-Dar and Mansour 2003)",
     )
-    if floor is None or omega is None:
+    offset = collect(section, "learning_rate", lr.get("offset", 0), _OFFSET, what="offset")
+    if floor is None or omega is None or offset is None:
         return None
-    return LearningRate(kind, 1.0, float(floor), float(omega))
+    return LearningRate(kind, 1.0, float(floor), float(omega), int(offset))
 
 
 def _epsilon(e: Any, default: EpsilonSchedule, errs: Errors) -> EpsilonSchedule | None:
@@ -253,21 +331,23 @@ def _epsilon(e: Any, default: EpsilonSchedule, errs: Errors) -> EpsilonSchedule 
         return None
     if (
         isinstance(e, dict)
-        and set(e) <= {"start", "end", "fraction", "schedule"}
+        and set(e) <= {"start", "end", "fraction", "schedule", "first_step"}
         and e.get("schedule", "linear") == "linear"
         and all(is_num(v) and 0 <= v <= 1 for k, v in e.items() if k != "schedule")
     ):
+        first = e.get("first_step")
         return EpsilonSchedule(
             float(e.get("start", default.start)),
             float(e.get("end", default.end)),
             float(e.get("fraction", default.fraction)),
+            first_step=None if first is None else float(first),
         )
     errs.add(
         "T004",
         "train",
         "epsilon",
         "must be a probability, { start = 1.0, end = 0.05, fraction = 0.5 } (values in "
-        '[0, 1]) or { schedule = "glie", c = 1.0 }',
+        '[0, 1]; first_step = 0.0 sets the first step\'s) or { schedule = "glie", c = 1.0 }',
     )
     return None
 
@@ -288,15 +368,25 @@ class _Renamed(Errors):
 
 
 def load_configurations(
-    configs: Any, train_t: Mapping[str, Any], base: TrainConfig, errs: Errors
+    configs: Any,
+    train_t: Mapping[str, Any],
+    base: TrainConfig,
+    errs: Errors,
+    overrides: Mapping[str, Any] | None = None,
 ) -> tuple[TrainConfig, ...]:
     """The ``[configurations.NAME]`` tables: each is ``[train]`` with its keys changed,
-    validated as ``[train]`` is; the base configuration comes first."""
+    validated as ``[train]`` is; the base configuration comes first.  ``overrides`` (the
+    ``train.KEY`` values set from outside the file, ``--set``) apply on top of every
+    configuration: the user's explicit value wins over the table's (and a new episode
+    budget replaces the per-method ones unless those are overridden too)."""
     if configs is None:
         return (base,)
     if not isinstance(configs, dict):
         errs.add("T004", "configurations", None, "must be tables [configurations.NAME]")
         return (base,)
+    forced = dict(overrides or {})
+    if "episodes" in forced and "method_episodes" not in forced:
+        forced["method_episodes"] = {}
     out = [base]
     for name, table in configs.items():
         section = f"configurations.{name}"
@@ -333,7 +423,9 @@ def load_configurations(
         merged = {k: v for k, v in train_t.items() if k != "configuration"} | {
             k: v for k, v in table.items() if k in CONFIGURATION_KEYS
         }
-        cfg = load_train(merged, _Renamed(errs, section, table))
+        merged |= {k: v for k, v in forced.items() if k in CONFIGURATION_KEYS}
+        own = {k: v for k, v in table.items() if k not in forced}
+        cfg = load_train(merged, _Renamed(errs, section, own))
         if len(errs.diags) == before:
             out.append(dataclasses.replace(cfg, name=name))
     return tuple(out)

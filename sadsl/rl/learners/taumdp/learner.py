@@ -120,6 +120,11 @@ def check_options(name: str, train: TrainConfig) -> None:
             ('epsilon = { schedule = "glie" }', train.epsilon.kind == "glie"),
             ('q_init = "optimistic"', train.q_init == "optimistic"),
             ('timeout = "bootstrap"', train.timeout == "bootstrap"),
+            ('acceptance = "every_step"', train.acceptance != "terminal"),
+            ('ties = "first"', train.ties != "random"),
+            ('update = "authors"', train.update != "standard"),
+            ("a learning-rate offset", train.learning_rate.offset != 0),
+            ("epsilon first_step", train.epsilon.first_step is not None),
         )
         if used
     ]
