@@ -14,11 +14,14 @@ Configurations (every method, the first 5 seeds, the paper's budgets):
 * ``optimistic``, ``double-optimistic``: the default with Q0 = c max Phi, and with
                       Double Q-learning too
 * ``paper``:          the paper's configuration (SEMANTICS.md 5.3): states (s, q), the
-                      time-out a truncation (bootstrapped), gamma = 0.99, Q0 = 0
+                      time-out a truncation (bootstrapped), gamma = 1, Q0 = 0
 * ``paper-optimistic``: ``paper`` with Q0 = c max Phi (``q_init = "optimistic"``)
 * ``paper-double``:   ``paper-optimistic`` with Double Q-learning
 * ``paper-visits``:   ``paper-optimistic`` with alpha = n(x,a)^-0.8 and GLIE epsilon = 1/n(x)
 * ``paper-stable``:   ``paper-optimistic`` with Double Q-learning, visits and GLIE
+* ``discounted``:     NOT the paper (an earlier sadsl called it so): ``paper`` with
+                      gamma = 0.99 and shaping R + Phi(x) - gamma Phi(x') (SEMANTICS.md 5.3)
+* ``discounted-optimistic``: ``discounted`` with Q0 = c max Phi
 
 Run: python benchmarks/ablations.py [TASK ...] [--jobs N] [--configs a,b] [--methods m,n]
 (default: sequential branching; all configurations)
@@ -38,7 +41,8 @@ from sadsl.experiments.run import train
 from sadsl.rl import build_product
 from sadsl.rl.tasks import EpsilonSchedule, LearningRate, find_task
 
-_PAPER: dict[str, Any] = {"time_in_state": False, "timeout": "bootstrap", "discount": 0.99}
+_PAPER: dict[str, Any] = {"time_in_state": False, "timeout": "bootstrap", "discount": 1.0}
+_DISCOUNTED: dict[str, Any] = {**_PAPER, "discount": 0.99}
 _VISITS: dict[str, Any] = {
     "learning_rate": LearningRate("visits", 1.0, 0.0, 0.8),
     "epsilon": EpsilonSchedule(1.0, 0.0, 0.0, "glie", 1.0),
@@ -61,6 +65,8 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "paper-double": {**_PAPER, "q_init": "optimistic", "learner": "double"},
     "paper-visits": {**_PAPER, "q_init": "optimistic", **_VISITS},
     "paper-stable": {**_PAPER, "q_init": "optimistic", "learner": "double", **_VISITS},
+    "discounted": dict(_DISCOUNTED),
+    "discounted-optimistic": {**_DISCOUNTED, "q_init": "optimistic"},
 }
 
 

@@ -7,12 +7,18 @@ greedy policies on the model.
   the failure potential Phi_rej and with termination on rejection) is invariant
   (SEMANTICS.md 5.3): **every** greedy policy of the shaped optimum attains p*; both
   the first and the last maximiser of every row are checked.
-* The paper's configuration ((s, q), the time-out bootstrapped, gamma < 1) optimises the
-  discounted return of an infinite-horizon (s, q) MDP; Ng et al.'s invariance makes its
-  optimum the one of the unshaped discounted problem, which maximises E[gamma^T_accept],
-  not Pr(accept within N).  Its greedy policy need not attain p*: the test checks that
-  the shaped optimum is the sparse one (same greedy acceptance) and records the gap to
-  p* per task (docs/experiments.md, "Invariance").
+* The paper's configuration ((s, q), gamma = 1, the time-out a truncation) is the
+  undiscounted (s, q) problem without a time limit: the solution of its shaped Bellman
+  equation is the sparse one shifted by c * P(x) (Ng et al.), so the greedy actions are the
+  sparse problem's, whose values are d_max * Pr(accepted eventually).  Where acceptance is
+  sure from a state, every action is optimal there: the objective says nothing about
+  acceptance *within N*.  The test checks the shift exactly and records what the first and
+  the last maximisers accept within N (docs/experiments.md, "Invariance").
+* The authors' configuration is not invariant, by design of their reward: acceptance pays
+  d_max on every step (SEMANTICS.md 5.5, CE2), so its optimum maximises the expected time
+  spent accepted, not Pr(accept); the test shows a task where the two optima differ.
+* A discounted (s, q) ablation (gamma = 0.99, never under the name "paper") optimises
+  E[gamma^T_accept]: its shaped optimum is the sparse one.
 """
 
 from __future__ import annotations
@@ -37,7 +43,8 @@ EXACT = {
     "exact-reject-potential": {"failure_potential": "reject"},
     "exact-terminate-on-reject": {"terminate_on_reject": True, "failure_potential": "reject"},
 }
-PAPER = {"time_in_state": False, "timeout": "bootstrap", "discount": 0.99}
+PAPER = {"time_in_state": False, "timeout": "bootstrap", "discount": 1.0}
+DISCOUNTED = {"time_in_state": False, "timeout": "bootstrap", "discount": 0.99}
 
 
 def _setup(name: str, method: str, changes: dict[str, Any]) -> tuple[Any, KernelInputs, float]:
@@ -149,16 +156,106 @@ def test_a_shaping_that_breaks_the_condition_is_caught() -> None:
     assert _acceptance(broken, lambda h: firsts[h]) < 0.5
 
 
+def sparse_eventually(k: KernelInputs, d_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The undiscounted (s, q) problem without a time limit, sparse reward ``d_max``
+    (default the task's): value iteration from 0 (a positive model: it rises to the least
+    fixed point, d_max times the largest probability of being accepted eventually), to
+    1e-12; (V, Q)."""
+    ns, probs, end = _outcomes(k)
+    r = np.where(end == 1, k.d_max if d_max is None else d_max, 0.0)
+    cont = end == 0
+    v = np.zeros(k.tables.n_states)
+    for _ in range(200_000):
+        q = (probs * (r + np.where(cont, v[ns], 0.0))).sum(axis=2)
+        v2 = q.max(axis=1)
+        if np.max(np.abs(v2 - v)) < 1e-12:
+            break
+        v = v2
+    return v2, q
+
+
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("name", TASKS)
-def test_paper_configuration_keeps_the_sparse_optimum(name: str, method: str) -> None:
+def test_paper_configuration_is_the_sparse_problem_shifted(name: str, method: str) -> None:
+    """With gamma = 1 the shaped Bellman operator maps V = W + c P (W the values of the
+    sparse problem with the reward d_max - c P_acc, SEMANTICS.md 5.3) to Q_sparse + c P(x):
+    W + c P is its fixed point and the maximisers are the sparse problem's."""
     _product, k, p_star = _setup(name, method, PAPER)
+    assert not k.time_in_state and k.bootstrap_timeout and k.gamma == 1.0
+    _p, sparse, _ = _setup(name, "sparse", PAPER)
+    w, q_sparse = sparse_eventually(sparse, k.d_max - k.scale * k.accept_potential)
+    ns, probs, end = _outcomes(k)
+    r = _rewards(k, ns, end, timeout=False)
+    v = w + k.scale * k.potential
+    q = (probs * (r + np.where(end == 0, v[ns], 0.0))).sum(axis=2)
+    np.testing.assert_allclose(q, q_sparse + k.scale * k.potential[:, None], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(q.max(axis=1), v, rtol=0, atol=1e-9)  # the fixed point
+    first, last = _maximisers(q)
+    sfirst, slast = _maximisers(q_sparse)
+    assert (first == sfirst).all() and (last == slast).all()
+    got = [_acceptance(k, lambda h, c=c: c) for c in (first, last)]
+    assert max(got) <= p_star + 1e-12
+    print(f"{name} {method}: paper optimum, first/last maximisers accept {got}, p* {p_star}")
+
+
+def test_paper_configuration_leaves_acceptance_within_n_open() -> None:
+    """On sequential acceptance is sure from every state, so every action is optimal in
+    the paper's objective (Q* = d_max + c P(x) for all of them): the lowest-index optimal
+    policy (always N) never accepts within N, the mechanism of the greedy collapses."""
+    _product, k, p_star = _setup("sequential", "symbolic", PAPER)
+    _p, sparse, _ = _setup("sequential", "sparse", PAPER)
+    _w, q_sparse = sparse_eventually(sparse)
+    assert np.allclose(q_sparse[~k.tables.accept], k.d_max, atol=1e-9)  # all actions tie
+    first, _last = _maximisers(q_sparse)
+    assert p_star == pytest.approx(1.0) and _acceptance(k, lambda h: first) < 0.01
+
+
+def test_authors_reward_is_not_acceptance_maximising() -> None:
+    """CE2 (SEMANTICS.md 5.5) on reach with N = 25: d_max on every step in acceptance
+    values arriving early over arriving surely; their optimum (finite horizon, (t, s, q)
+    for the exact argument) accepts less than p* when a risky shortcut exists.  Here: a
+    trap next to the short path makes the two optima differ."""
+    import sadsl
+
+    spec = sadsl.parse(
+        "spec ce2\nvar x : int [0, 10]\nregion G = x >= 10\nregion T = x <= 0\n"
+        "automaton {\n initial q0\n accepting qF\n q0 -> qF on G\n q0 -> qR on T\n"
+        " q0 -> q0 on else\n qF -> qF on true\n qR -> qR on true\n}\n"
+    )
+    # from x = 1: "fast" jumps to the goal or the trap w.p. 1/2; "slow" walks right
+    succ = [[[0, 0], [0, 0]]] + [[[10, 0], [min(x + 1, 10), 0]] for x in range(1, 11)]
+    prob = [[[1.0, 0.0], [1.0, 0.0]]] + [[[0.5, 0.5], [1.0, 0.0]] for _ in range(1, 11)]
+    mdp = sadsl.finite_mdp(successors=succ, probabilities=prob, start=1, labels={"x": range(11)})
+    cfg = dataclasses.replace(load_task(SPECS / "reach.toml").train, d_max=8.0)
+    task = sadsl.make_task(spec, mdp, 10, train=cfg)
+    product = build_product(task)
+    p_star = solve_product(product).p_star
+    authors = dataclasses.replace(cfg, acceptance="every_step")
+    k = kernel_inputs(product, reward_tables(product, "sparse", authors), authors, 1)
+    ns, probs, end = _outcomes(k)
+    r = np.where((end == 3) | (end == 1), k.d_max, 0.0)  # d_max on every step into acceptance
+    v = np.zeros(k.tables.n_states)
+    policies = []
+    for _h in range(k.tables.horizon):  # backward induction, acceptance goes on
+        q = (probs * (r + v[ns])).sum(axis=2)
+        policies.append(q.argmax(axis=1))
+        v = q.max(axis=1)
+    policies.reverse()
+    paper_like = dataclasses.replace(k, end=k.tables.end(False))
+    got = _acceptance(paper_like, lambda h: policies[h])
+    assert p_star == pytest.approx(1.0) and got == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", TASKS)
+def test_discounted_ablation_keeps_the_sparse_optimum(name: str, method: str) -> None:
+    _product, k, p_star = _setup(name, method, DISCOUNTED)
     assert not k.time_in_state and k.bootstrap_timeout and k.gamma == 0.99
     policy, _v = shaped_discounted_policy(k)
     got = _acceptance(k, lambda h: policy)
-    _p, sparse, _ = _setup(name, "sparse", PAPER)
+    _p, sparse, _ = _setup(name, "sparse", DISCOUNTED)
     sparse_policy, _ = shaped_discounted_policy(sparse)
     want = _acceptance(sparse, lambda h: sparse_policy)
     assert got == pytest.approx(want, abs=1e-9)
     assert got <= p_star + 1e-12
-    print(f"{name} {method}: paper-configuration optimum {got:.9f}, p* {p_star:.9f}")
+    print(f"{name} {method}: discounted optimum {got:.9f}, p* {p_star:.9f}")

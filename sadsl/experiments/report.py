@@ -55,7 +55,7 @@ POOLED_COLUMNS = (
 
 
 DEFAULT_CONFIGURATION = "exact"  # a run record without a "configuration" key is one of these
-CONFIGURATION_ORDER = ("exact", "paper")
+CONFIGURATION_ORDER = ("exact", "paper", "authors")
 
 
 @dataclass

@@ -73,8 +73,12 @@ def _reach(sp: Spread) -> str:
 
 _INTRO = (
     "Every statistic is over seeds (one value per training run); intervals are 95% "
-    "percentile-bootstrap intervals over seeds (scipy.stats.bootstrap, 10,000 resamples, "
-    "each group's seeds resampled on their own). **final exact**: the exact acceptance "
+    "percentile-bootstrap intervals over seeds (scipy.stats.bootstrap, 10,000 resamples). "
+    "A group's own statistics resample its seeds; a difference between two methods of a "
+    "configuration (mean X - Y, std X - Y) is paired by seed: seed s trained both, and a "
+    "resample draws seeds, each with both of its values; P(X > Y) is resampled stratified "
+    "by method. Each row and each verdict names its configuration (docs/experiments.md, "
+    '"Configurations"). **final exact**: the exact acceptance '
     "probability of the final greedy policy, mean over seeds. **IQM**: its interquartile "
     "mean. **AUC**: the area under the exact curve over the episode span, mean over seeds. "
     "**to 0.9 p\\***, **to 0.99 p\\***: the first checkpoint whose exact acceptance reaches "
