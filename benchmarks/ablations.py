@@ -21,7 +21,8 @@ Configurations (every method, the first 5 seeds, the paper's budgets):
 * ``paper-stable``:   ``paper-optimistic`` with Double Q-learning, visits and GLIE
 * ``discounted``:     NOT the paper (an earlier sadsl called it so): ``paper`` with
                       gamma = 0.99 and shaping R + Phi(x) - gamma Phi(x') (SEMANTICS.md 5.3)
-* ``discounted-optimistic``: ``discounted`` with Q0 = c max Phi
+* ``discounted-optimistic``, ``discounted-double``, ``discounted-visits``,
+  ``discounted-stable``: the ``paper-*`` stabilisers on ``discounted``
 
 Run: python benchmarks/ablations.py [TASK ...] [--jobs N] [--configs a,b] [--methods m,n]
 (default: sequential branching; all configurations)
@@ -67,6 +68,9 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "paper-stable": {**_PAPER, "q_init": "optimistic", "learner": "double", **_VISITS},
     "discounted": dict(_DISCOUNTED),
     "discounted-optimistic": {**_DISCOUNTED, "q_init": "optimistic"},
+    "discounted-double": {**_DISCOUNTED, "q_init": "optimistic", "learner": "double"},
+    "discounted-visits": {**_DISCOUNTED, "q_init": "optimistic", **_VISITS},
+    "discounted-stable": {**_DISCOUNTED, "q_init": "optimistic", "learner": "double", **_VISITS},
 }
 
 

@@ -37,7 +37,7 @@ def quick_sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_quick_mode_writes_every_output(quick_sweep: Path) -> None:
     out = quick_sweep
     jobs, _ = plan_jobs(TASKS, episodes_scale=0.1, max_seeds=5, out_dir=out)
-    assert {j.configuration for j in jobs} == {"", "paper"}
+    assert {j.configuration for j in jobs} == {"", "paper", "authors"}
     assert len({j.seed for j in jobs}) == 5
     assert {j.task for j in jobs} == set(TASKS)
     for job in jobs:
