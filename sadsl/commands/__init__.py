@@ -15,6 +15,7 @@ COMMANDS = (
     "bench",
     "experiment",
     "schema",
+    "serve",
 )
 
 __all__ = ["COMMANDS"]
