@@ -1,0 +1,525 @@
+// sadsl playground: the editor, the diagnostics, the automaton, Phi, training, downloads.
+// Plain JavaScript, no libraries; every request goes to the server that served the page.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const STORE = "sadsl-playground/1";
+const DEBOUNCE_MS = 120;
+const SA_WORDS = new Set(["accepting", "automaton", "else", "false", "formula", "from", "initial",
+  "int", "locations", "on", "real", "region", "spec", "true", "var", "with"]);
+
+const state = {
+  specKey: null, spec: "", taskKey: null, task: null, tab: "spec",
+  diags: { spec: [], task: [] }, typedAt: 0, checkAbort: null, viewAbort: null,
+  trainAbort: null, location: null, latencies: [], pStar: null, points: [], total: 0,
+};
+window.sadslPlayground = state; // for the browser tests: latencies, points
+
+// -- requests ----------------------------------------------------------------------------
+
+async function post(path, body, signal) {
+  const response = await fetch(path, {
+    method: "POST", headers: { "Content-Type": "application/json" },
+    body: JSON.stringify(body), signal,
+  });
+  return response;
+}
+
+async function postJSON(path, body, signal) {
+  const response = await post(path, body, signal);
+  return response.json();
+}
+
+function payload() {
+  const out = { spec: state.spec, spec_name: state.specKey || "<playground>" };
+  if (state.task !== null) { out.task = state.task; out.task_key = state.taskKey; }
+  return out;
+}
+
+// -- persistence -------------------------------------------------------------------------
+
+function save() {
+  const keep = { specKey: state.specKey, spec: state.spec, taskKey: state.taskKey,
+    task: state.task, tab: state.tab };
+  try { localStorage.setItem(STORE, JSON.stringify(keep)); } catch (e) { /* full or off */ }
+}
+
+function restore() {
+  try {
+    const kept = JSON.parse(localStorage.getItem(STORE) || "null");
+    if (kept && typeof kept.spec === "string") { Object.assign(state, kept); return true; }
+  } catch (e) { /* ignore a damaged entry */ }
+  return false;
+}
+
+// -- the editor --------------------------------------------------------------------------
+
+function escapeHTML(text) {
+  return text.replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
+}
+
+function highlightSA(line) {
+  const out = [];
+  const re = /(#.*$)|("(?:[^"\\]|\\.)*")|(\b\d+(?:\.\d+)?\b)|([A-Za-z_][A-Za-z0-9_]*)|(->|<=|>=|==|!=|[&|!<>=+\-*\/\[\],:{}()])/g;
+  let last = 0, m;
+  while ((m = re.exec(line)) !== null) {
+    out.push(escapeHTML(line.slice(last, m.index)));
+    const t = escapeHTML(m[0]);
+    if (m[1]) out.push(`<span class="com">${t}</span>`);
+    else if (m[2]) out.push(`<span class="str">${t}</span>`);
+    else if (m[3]) out.push(`<span class="num">${t}</span>`);
+    else if (m[4]) out.push(SA_WORDS.has(m[0]) ? `<span class="kw">${t}</span>` : t);
+    else out.push(`<span class="op">${t}</span>`);
+    last = re.lastIndex;
+  }
+  out.push(escapeHTML(line.slice(last)));
+  return out.join("");
+}
+
+function highlightTOML(line) {
+  const sec = /^(\s*)(\[\[?[^\]]*\]\]?)(.*)$/.exec(line);
+  if (sec) return escapeHTML(sec[1]) + `<span class="sec">${escapeHTML(sec[2])}</span>` + highlightTOMLRest(sec[3]);
+  return highlightTOMLRest(line);
+}
+
+function highlightTOMLRest(line) {
+  const out = [];
+  const re = /(#.*$)|("(?:[^"\\]|\\.)*"|'[^']*')|(\b\d[\d_]*(?:\.\d+)?(?:e[+-]?\d+)?\b)|(\btrue\b|\bfalse\b)|([A-Za-z_][A-Za-z0-9_.-]*)(?=\s*=)/g;
+  let last = 0, m;
+  while ((m = re.exec(line)) !== null) {
+    out.push(escapeHTML(line.slice(last, m.index)));
+    const t = escapeHTML(m[0]);
+    const cls = m[1] ? "com" : m[2] ? "str" : m[3] ? "num" : m[4] ? "kw" : "op";
+    out.push(`<span class="${cls}">${t}</span>`);
+    last = re.lastIndex;
+  }
+  out.push(escapeHTML(line.slice(last)));
+  return out.join("");
+}
+
+function currentText() { return state.tab === "task" ? (state.task || "") : state.spec; }
+
+function renderEditor() {
+  const text = currentText();
+  const lines = text.split("\n");
+  const highlight = state.tab === "task" ? highlightTOML : highlightSA;
+  $("hl").innerHTML = lines.map(highlight).join("\n") + "\n";
+  renderMarks(lines);
+  syncScroll();
+}
+
+function renderMarks(lines) {
+  const diags = state.diags[state.tab].filter((d) => d.line);
+  const bad = new Map();
+  for (const d of diags) {
+    const worst = bad.get(d.line);
+    if (worst !== "error") bad.set(d.line, d.severity);
+  }
+  $("gutter").innerHTML = lines.map((_, i) => {
+    const s = bad.get(i + 1);
+    const cls = s === "error" ? "bad" : s ? "warn" : "";
+    return `<span class="${cls}" data-line="${i + 1}">${i + 1}</span>`;
+  }).join("\n") + "\n";
+  const out = lines.map((line, i) => {
+    const n = i + 1;
+    const here = diags.filter((d) => d.line <= n && (d.end_line || d.line) >= n);
+    if (!here.length) return escapeHTML(line);
+    // one squiggle per line: from the first start to the last end on this line
+    let from = line.length, to = 0, sev = "warning";
+    for (const d of here) {
+      const a = d.line === n ? d.column - 1 : 0;
+      const b = (d.end_line || d.line) === n ? Math.max(d.end_column - 1, a + 1) : line.length;
+      from = Math.min(from, a); to = Math.max(to, b);
+      if (d.severity === "error") sev = "error";
+    }
+    from = Math.max(0, Math.min(from, line.length));
+    const inner = line.slice(from, to);
+    const empty = inner.length === 0 ? " empty" : "";
+    return escapeHTML(line.slice(0, from)) +
+      `<span class="squiggle ${sev}${empty}" data-line="${n}" data-column="${from + 1}">${escapeHTML(inner)}</span>` +
+      escapeHTML(line.slice(to));
+  });
+  $("marks").innerHTML = out.join("\n") + "\n";
+}
+
+function syncScroll() {
+  const ta = $("text");
+  for (const id of ["hl", "marks"]) {
+    $(id).style.transform = `translate(${-ta.scrollLeft}px, ${-ta.scrollTop}px)`;
+  }
+  $("gutter").scrollTop = ta.scrollTop;
+}
+
+function showTab(tab) {
+  state.tab = tab;
+  $("tab-spec").classList.toggle("active", tab === "spec");
+  $("tab-task").classList.toggle("active", tab === "task");
+  $("tab-task").hidden = state.task === null;
+  $("text").value = currentText();
+  $("text").setAttribute("aria-label", tab === "task" ? "task text" : "spec text");
+  renderEditor();
+  renderDiagnostics();
+}
+
+function onInput() {
+  const value = $("text").value;
+  if (state.tab === "task") state.task = value; else state.spec = value;
+  state.typedAt = performance.now();
+  renderEditor();
+  save();
+  clearTimeout(onInput.timer);
+  onInput.timer = setTimeout(check, DEBOUNCE_MS);
+}
+
+// -- diagnostics -------------------------------------------------------------------------
+
+function diagHTML(d, file) {
+  const where = d.line ? `${file}:${d.line}:${d.column}: ` : "";
+  const notes = (d.notes || []).map((n) => `<div class="note">note: ${escapeHTML(n)}</div>`).join("");
+  const hint = d.hint ? `<div class="hint">hint: ${escapeHTML(d.hint)}</div>` : "";
+  return `<div class="diag ${d.severity}" data-code="${d.code}" data-line="${d.line || ""}">` +
+    `<span class="where">${escapeHTML(where)}</span>${d.severity}: ` +
+    `<span class="msg">${escapeHTML(d.message)}</span> [${d.code}]${notes}${hint}</div>`;
+}
+
+function renderDiagnostics() {
+  const all = [...state.diags.spec.map((d) => [d, "spec"]), ...state.diags.task.map((d) => [d, "task"])];
+  const box = $("diagnostics");
+  if (!all.length) { box.innerHTML = `<div class="diag ok">no problems</div>`; return; }
+  box.innerHTML = all.map(([d, tab]) =>
+    diagHTML(d, tab === "task" ? state.taskKey : (state.specKey || "<playground>"))).join("");
+  box.querySelectorAll(".diag").forEach((el, i) => {
+    el.addEventListener("click", () => jumpTo(all[i][1], all[i][0]));
+  });
+}
+
+function jumpTo(tab, d) {
+  if (!d.line) return;
+  if (tab !== state.tab) showTab(tab);
+  const lines = currentText().split("\n");
+  let offset = 0;
+  for (let i = 0; i < d.line - 1 && i < lines.length; i++) offset += lines[i].length + 1;
+  const ta = $("text");
+  ta.focus();
+  ta.setSelectionRange(offset + d.column - 1, offset + d.column - 1);
+}
+
+function setStatus(text) { $("status").textContent = text; }
+
+async function check() {
+  if (state.checkAbort) state.checkAbort.abort();
+  const abort = new AbortController();
+  state.checkAbort = abort;
+  const typedAt = state.typedAt;
+  let result;
+  try { result = await postJSON("/api/check", payload(), abort.signal); }
+  catch (e) { if (e.name !== "AbortError") setStatus("the server does not answer"); return; }
+  if (abort.signal.aborted) return;
+  const taskDiags = result.task_diagnostics || [];
+  const spanless = (result.diagnostics || []).filter((d) => /^P/.test(d.code));
+  state.diags.spec = (result.diagnostics || []);
+  state.diags.task = taskDiags;
+  renderMarks(currentText().split("\n"));
+  renderDiagnostics();
+  if (typedAt) {
+    const ms = Math.round(performance.now() - typedAt);
+    state.latencies.push(ms);
+    setStatus(`diagnostics ${ms} ms after the last keystroke`);
+  }
+  $("automaton").classList.toggle("stale", !result.ok);
+  if (result.ok && !spanless.length) view();
+}
+
+// -- the automaton and Phi ---------------------------------------------------------------
+
+async function view() {
+  if (state.viewAbort) state.viewAbort.abort();
+  const abort = new AbortController();
+  state.viewAbort = abort;
+  let result;
+  try { result = await postJSON("/api/view", payload(), abort.signal); }
+  catch (e) { return; }
+  if (abort.signal.aborted) return;
+  if (!result.ok) { state.diags.spec = result.diagnostics || []; renderDiagnostics(); return; }
+  const doc = new DOMParser().parseFromString(result.svg, "image/svg+xml");
+  const svg = document.importNode(doc.documentElement, true);
+  svg.querySelectorAll("script, foreignObject").forEach((n) => n.remove());
+  const box = $("automaton");
+  box.replaceChildren(svg);
+  box.classList.remove("stale");
+  box.dataset.locations = String(result.locations.length);
+  // sadsl's DOT names location q's node "n<q>" (sadsl/render/dot.py)
+  svg.querySelectorAll("g.node").forEach((g) => {
+    const m = /^n(\d+)$/.exec(((g.querySelector("title") || {}).textContent || "").trim());
+    const name = m ? result.locations[Number(m[1])] : undefined;
+    if (name === undefined) return;
+    g.dataset.location = name;
+    g.addEventListener("click", () => showPhi(name));
+  });
+  if (state.location && result.locations.includes(state.location)) showPhi(state.location);
+  renderTask(result.task);
+}
+
+async function showPhi(name) {
+  state.location = name;
+  document.querySelectorAll("#automaton g.node").forEach((g) =>
+    g.classList.toggle("selected", g.dataset.location === name));
+  const result = await postJSON("/api/phi", { ...payload(), location: name });
+  const box = $("phi");
+  if (!result.ok) { box.innerHTML = (result.diagnostics || []).map((d) => diagHTML(d, "")).join(""); return; }
+  $("phi-title").textContent = `at location ${name} (η = ${result.eta === null ? "∞" : result.eta})`;
+  box.dataset.location = name;
+  if (result.kind === "grid") box.replaceChildren(heatmap(result));
+  else if (result.kind === "table") box.innerHTML = phiTable(result);
+  else box.innerHTML = `<p>${escapeHTML(result.message)}</p>`;
+}
+
+const SVGNS = "http://www.w3.org/2000/svg";
+function el(name, attrs, text) {
+  const node = document.createElementNS(SVGNS, name);
+  for (const [k, v] of Object.entries(attrs || {})) node.setAttribute(k, String(v));
+  if (text !== undefined) node.textContent = text;
+  return node;
+}
+
+// viridis, sampled at 6 stops
+const STOPS = [[68, 1, 84], [65, 68, 135], [42, 120, 142], [34, 168, 132], [122, 209, 81], [253, 231, 37]];
+function colour(t) {
+  const x = Math.max(0, Math.min(1, t)) * (STOPS.length - 1);
+  const i = Math.min(Math.floor(x), STOPS.length - 2), f = x - i;
+  const c = STOPS[i].map((a, k) => Math.round(a + (STOPS[i + 1][k] - a) * f));
+  return `rgb(${c[0]},${c[1]},${c[2]})`;
+}
+
+function heatmap(r) {
+  const rows = r.values.length, cols = r.values[0].length;
+  const cell = Math.max(4, Math.min(24, Math.floor(300 / Math.max(rows, cols))));
+  const pad = 34, w = pad + cols * cell + 70, h = pad + rows * cell + 10;
+  const svg = el("svg", { viewBox: `0 0 ${w} ${h}`, width: w, height: h, class: "heatmap" });
+  const finite = r.values.flat().filter((v) => typeof v === "number");
+  const lo = Math.min(...finite), hi = Math.max(...finite);
+  const walls = new Set(r.walls.map(([a, b]) => `${a},${b}`));
+  for (let i = 0; i < rows; i++) {
+    for (let j = 0; j < cols; j++) {
+      const v = r.values[i][j];
+      const wall = walls.has(`${i},${j}`);
+      // row variable down the page, column variable across (the heatmaps of sadsl viz --potential)
+      const rect = el("rect", { x: pad + j * cell, y: pad + i * cell, width: cell, height: cell,
+        fill: wall ? "#4a5568" : typeof v === "number" ? colour(hi > lo ? (v - lo) / (hi - lo) : 0) : "#edf2f7",
+        class: wall ? "cell wall" : "cell" });
+      rect.appendChild(el("title", {}, `${r.row.name} = ${r.row.lo + i}, ${r.col.name} = ${r.col.lo + j}: ` +
+        (wall ? "wall" : `Φ = ${typeof v === "number" ? v : v === null ? "∞" : v}`)));
+      svg.appendChild(rect);
+    }
+  }
+  if (r.start) {
+    svg.appendChild(el("circle", { cx: pad + (r.start[1] + 0.5) * cell, cy: pad + (r.start[0] + 0.5) * cell,
+      r: cell * 0.3, fill: "none", stroke: "#fff", "stroke-width": 2, class: "start" }));
+  }
+  svg.appendChild(el("text", { x: pad, y: 12 }, `${r.col.name} → (${r.col.lo}..${r.col.hi})` + (r.caption ? `   ${r.caption}` : "")));
+  svg.appendChild(el("text", { x: 4, y: pad + 10 }, `${r.row.name} ↓`));
+  const lx = pad + cols * cell + 12;
+  for (let k = 0; k < 20; k++) {
+    svg.appendChild(el("rect", { x: lx, y: pad + (19 - k) * (rows * cell / 20), width: 12,
+      height: rows * cell / 20 + 0.5, fill: colour(k / 19) }));
+  }
+  svg.appendChild(el("text", { x: lx + 16, y: pad + 8 }, String(hi)));
+  svg.appendChild(el("text", { x: lx + 16, y: pad + rows * cell }, String(lo)));
+  return svg;
+}
+
+function phiTable(r) {
+  const head = r.columns.map((c) => `<th>${escapeHTML(c)}</th>`).join("");
+  const body = r.rows.map((row) => `<tr>${row.map((v) => `<td>${v === null ? "∞" : v}</td>`).join("")}</tr>`).join("");
+  return `<table><tr>${head}</tr>${body}</table>` + (r.truncated ? "<p>(the first rows)</p>" : "");
+}
+
+// -- the task: p* and training -----------------------------------------------------------
+
+function renderTask(task) {
+  $("task-panel").hidden = !task;
+  if (!task) return;
+  $("task-title").textContent = `${task.name}, horizon ${task.horizon}, ${task.product_states} product states`;
+  state.pStar = task.p_star;
+  $("pstar").textContent = `p* = ${task.p_star.toFixed(6)} (exact solver, ${task.solve_ms} ms)`;
+  fill($("method"), task.methods);
+  fill($("configuration"), task.configurations);
+  if (!$("episodes").dataset.touched) $("episodes").value = task.episodes;
+  drawPlot();
+}
+
+function fill(select, values) {
+  const keep = select.value;
+  select.replaceChildren(...values.map((v) => { const o = document.createElement("option"); o.textContent = v; return o; }));
+  if (values.includes(keep)) select.value = keep;
+}
+
+function drawPlot() {
+  const svg = $("plot");
+  const W = 480, H = 220, L = 40, R = 10, T = 10, B = 28;
+  const total = state.total || Number($("episodes").value) || 1;
+  const x = (e) => L + (W - L - R) * e / total, y = (p) => T + (H - T - B) * (1 - p);
+  svg.replaceChildren();
+  for (const p of [0, 0.25, 0.5, 0.75, 1]) {
+    svg.appendChild(el("line", { x1: L, x2: W - R, y1: y(p), y2: y(p), class: "grid" }));
+    svg.appendChild(el("text", { x: 4, y: y(p) + 3 }, p.toFixed(2)));
+  }
+  svg.appendChild(el("line", { x1: L, x2: L, y1: T, y2: H - B, class: "axis" }));
+  svg.appendChild(el("line", { x1: L, x2: W - R, y1: H - B, y2: H - B, class: "axis" }));
+  svg.appendChild(el("text", { x: W - R - 150, y: H - 8 }, `episodes (0..${total})`));
+  if (state.pStar !== null) {
+    svg.appendChild(el("line", { x1: L, x2: W - R, y1: y(state.pStar), y2: y(state.pStar), class: "pstar" }));
+  }
+  if (state.points.length) {
+    const pts = state.points.map(([e, p]) => `${x(e).toFixed(1)},${y(p).toFixed(1)}`).join(" ");
+    svg.appendChild(el("polyline", { points: pts, class: "curve" }));
+  }
+  svg.dataset.points = String(state.points.length);
+}
+
+async function train() {
+  const body = { ...payload(), method: $("method").value, configuration: $("configuration").value,
+    episodes: Number($("episodes").value), seed: Number($("seed").value), engine: $("engine").value };
+  state.points = []; state.total = body.episodes; drawPlot();
+  const abort = new AbortController();
+  state.trainAbort = abort;
+  $("train").disabled = true; $("stop").disabled = false;
+  $("train-status").textContent = "training…";
+  try {
+    const response = await post("/api/train", body, abort.signal);
+    if (!(response.headers.get("Content-Type") || "").startsWith("text/event-stream")) {
+      const r = await response.json();
+      $("train-status").innerHTML = (r.diagnostics || []).map((d) => diagHTML(d, "")).join("");
+      return;
+    }
+    const reader = response.body.getReader();
+    const decoder = new TextDecoder();
+    let buffer = "";
+    for (;;) {
+      const { value, done } = await reader.read();
+      if (done) break;
+      buffer += decoder.decode(value, { stream: true });
+      let cut;
+      while ((cut = buffer.indexOf("\n\n")) >= 0) {
+        onEvent(buffer.slice(0, cut));
+        buffer = buffer.slice(cut + 2);
+      }
+    }
+  } catch (e) {
+    $("train-status").textContent = e.name === "AbortError" ? `stopped after ${lastEpisode()} episodes` : "the server does not answer";
+  } finally {
+    $("train").disabled = false; $("stop").disabled = true; state.trainAbort = null;
+  }
+}
+
+function lastEpisode() { return state.points.length ? state.points[state.points.length - 1][0] : 0; }
+
+function onEvent(block) {
+  let name = "message", data = "";
+  for (const line of block.split("\n")) {
+    if (line.startsWith("event: ")) name = line.slice(7);
+    else if (line.startsWith("data: ")) data += line.slice(6);
+  }
+  if (!data) return;
+  const d = JSON.parse(data);
+  if (name === "points") {
+    state.points.push(...d.points); state.total = d.total; drawPlot();
+    $("train-status").textContent = `episode ${lastEpisode()} of ${d.total}: exact acceptance ${state.points[state.points.length - 1][1].toFixed(4)}`;
+  } else if (name === "result") {
+    if (d.ok) {
+      const s = d.summary;
+      $("train-status").textContent = `${s.task} / ${s.method} / seed ${s.seed}: final exact acceptance ` +
+        `${Number(s.final_exact_acceptance).toFixed(4)} (p* = ${Number(d.p_star).toFixed(6)}), ` +
+        `${s.steps} steps in ${Number(s.train_seconds).toFixed(2)} s`;
+    } else {
+      $("train-status").innerHTML = (d.diagnostics || []).map((x) => diagHTML(x, "")).join("");
+    }
+  }
+}
+
+// -- files, fmt, downloads ---------------------------------------------------------------
+
+async function loadFiles() {
+  const r = await (await fetch("/api/files")).json();
+  const select = $("files");
+  select.replaceChildren(...r.files.map((f) => {
+    const o = document.createElement("option"); o.value = f.key; o.textContent = f.key; return o;
+  }));
+  return r.files;
+}
+
+async function openFile(key) {
+  const r = await postJSON("/api/file", { key });
+  if (!r.ok) { state.diags.spec = r.diagnostics; renderDiagnostics(); return; }
+  if (r.kind === "task") {
+    state.taskKey = r.key; state.task = r.text;
+    if (r.spec) { state.specKey = r.spec.key; state.spec = r.spec.text; }
+  } else {
+    state.specKey = r.key; state.spec = r.text; state.taskKey = null; state.task = null;
+  }
+  state.location = null; state.points = []; state.diags = { spec: [], task: [] };
+  $("phi").replaceChildren(); $("phi-title").textContent = "(click a location)";
+  $("files").value = key;
+  save();
+  showTab("spec");
+  state.typedAt = 0;
+  check();
+}
+
+async function formatSpec() {
+  const r = await postJSON("/api/fmt", payload());
+  if (!r.ok) { state.diags.spec = r.diagnostics; renderDiagnostics(); renderEditor(); return; }
+  state.spec = r.text;
+  save();
+  showTab("spec");
+  check();
+}
+
+async function download(format) {
+  let blob, name;
+  if (format === "task") {
+    if (state.task === null) return;
+    blob = new Blob([state.task], { type: "application/toml" });
+    name = (state.taskKey || "task.toml").split("/").pop();
+  } else {
+    const response = await post("/api/export", { ...payload(), format });
+    if ((response.headers.get("Content-Type") || "").startsWith("application/json")) {
+      const r = await response.json();
+      state.diags.spec = r.diagnostics || []; renderDiagnostics(); return;
+    }
+    blob = await response.blob();
+    name = response.headers.get("X-Filename") || `spec.${format}`;
+  }
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob); a.download = name;
+  document.body.appendChild(a); a.click(); a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+}
+
+// -- start -------------------------------------------------------------------------------
+
+async function start() {
+  const ta = $("text");
+  ta.addEventListener("input", onInput);
+  ta.addEventListener("scroll", syncScroll);
+  ta.addEventListener("keydown", (e) => {
+    if (e.key === "Tab") { e.preventDefault(); document.execCommand("insertText", false, "  "); }
+  });
+  document.querySelectorAll(".tab").forEach((b) => b.addEventListener("click", () => showTab(b.dataset.tab)));
+  $("files").addEventListener("change", () => openFile($("files").value));
+  $("fmt").addEventListener("click", formatSpec);
+  document.querySelectorAll(".export").forEach((b) => b.addEventListener("click", () => download(b.dataset.format)));
+  $("train").addEventListener("click", train);
+  $("stop").addEventListener("click", () => state.trainAbort && state.trainAbort.abort());
+  $("episodes").addEventListener("input", () => { $("episodes").dataset.touched = "1"; });
+  const files = await loadFiles();
+  if (restore()) {
+    if (state.specKey) $("files").value = state.taskKey || state.specKey;
+    showTab(state.tab === "task" && state.task !== null ? "task" : "spec");
+    check();
+  } else if (files.length) {
+    openFile(files[0].key);
+  }
+}
+
+start();
