@@ -1,11 +1,13 @@
 """The import rules of STYLE.md: data flows one way; lower layers never import higher ones.
 
     text -> syntax -> ir -> checks -> compile -> {render, export, rl} -> experiments
+                                                                      -> serve (the playground)
 
 ``ir``, ``regions`` and ``errors`` know nothing of lark, numpy, graphviz or RL; only
 ``syntax/`` touches lark (the ``.sa`` and the HOA parsers); ``rl``
 works from compiled tables: it never imports the parser, the public facade, ``render``,
-``gym`` or ``experiments``; heavy optional packages are imported lazily; and no two
+``gym`` or ``experiments``; ``serve`` (the playground) sits on top, beside the CLI, and only
+``sadsl.commands.serve`` imports it; heavy optional packages are imported lazily; and no two
 modules of sadsl import each other, directly or through others.
 """
 
@@ -78,6 +80,7 @@ FORBIDDEN: dict[str, set[str]] = {
     },
     "sadsl.experiments": {"sadsl.gym", "sadsl.commands", "sadsl.cli"},
     "sadsl.gym": {"sadsl.experiments", "sadsl.commands", "sadsl.cli"},
+    "sadsl.serve": {"sadsl.commands", "sadsl.cli", "sadsl.gym", "sadsl.notebook"},
     # HOA in and out: reading (parse, format rules, binding) sits below the checks, which call
     # it; only the public api (from_hoa, to_hoa) and the writer reach the checks or logic.
     "sadsl.interop": {"sadsl.rl", "sadsl.render", "sadsl.gym", "sadsl.experiments"},
@@ -111,6 +114,8 @@ THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per 
     "sadsl.syntax": {"lark"},
     "sadsl.interop": set(),
     "sadsl.support": set(),
+    # the playground's server is the standard library's: nothing else at module level
+    "sadsl.serve": {"http", "multiprocessing", "socket", "tomllib", "traceback", "urllib"},
 }
 HEAVY = {
     "matplotlib",
@@ -221,6 +226,13 @@ def test_import_rules(name: str, path: Path) -> None:
     # sadsl.gym is the optional Gymnasium integration itself; numba loads behind a guard.
     if name not in ("sadsl.rl.learners.jit",) and not name.startswith("sadsl.gym"):
         assert not heavy_top, f"{name} imports {sorted(heavy_top)} at module level"
+
+
+def test_only_the_serve_command_imports_the_playground() -> None:
+    for name, path in MODULES:
+        everywhere, _ = imports(path, name)
+        if any(m == "sadsl.serve" or m.startswith("sadsl.serve.") for m in everywhere):
+            assert name.startswith("sadsl.serve") or name == "sadsl.commands.serve", name
 
 
 def test_only_syntax_imports_lark() -> None:

@@ -70,7 +70,9 @@ class Playground:
             opened = self.files.open(key)
             if opened.kind != "task":
                 raise Problem("P002", f"{key!r} is not a task file")
-            payload.update(task=_text(body, "task"), task_name=key, task_base=str(opened.path.parent))
+            payload.update(
+                task=_text(body, "task"), task_name=key, task_base=str(opened.path.parent)
+            )
         return payload
 
     def job(self, kind: str, body: JSON) -> JSON:

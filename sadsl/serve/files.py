@@ -50,16 +50,16 @@ class FileSet:
                 for found in sorted(path.rglob("*")):
                     if len(table) >= _MAX_FILES:
                         break
-                    if found.suffix in _KINDS and found.is_file():
-                        if found.resolve().is_relative_to(root):
-                            table[found.as_posix()] = found
+                    inside = found.resolve().is_relative_to(root)
+                    if found.suffix in _KINDS and found.is_file() and inside:
+                        table[found.as_posix()] = found
             elif path.suffix in _KINDS and path.is_file():
                 table[path.as_posix()] = path
         if self._bundled is not None:
             for found in sorted(self._bundled.iterdir()):
                 if found.suffix in _KINDS and found.is_file():
                     table.setdefault(f"bundled/{found.name}", found)
-        for key, path in list(table.items()):
+        for path in list(table.values()):
             spec = _spec_of(path) if path.suffix == ".toml" else None
             if spec is not None and spec.resolve() not in {p.resolve() for p in table.values()}:
                 table[spec.as_posix()] = spec

@@ -50,7 +50,9 @@ class Handler(BaseHTTPRequestHandler):
         if not self.quiet:
             super().log_message(format, *args)
 
-    def _send(self, status: int, body: bytes, ctype: str, extra: dict[str, str] | None = None) -> None:
+    def _send(
+        self, status: int, body: bytes, ctype: str, extra: dict[str, str] | None = None
+    ) -> None:
         self.send_response(status)
         self.send_header("Content-Type", ctype)
         self.send_header("Content-Length", str(len(body)))
@@ -71,7 +73,8 @@ class Handler(BaseHTTPRequestHandler):
 
     def _host_ok(self) -> bool:
         """On a loopback address, the Host header must name the loopback (DNS rebinding)."""
-        bound = self.server.server_address[0]
+        address = self.server.server_address
+        bound = str(address[0]) if isinstance(address, tuple) else str(address)
         if bound not in ("127.0.0.1", "::1", "localhost"):
             return True
         host = (self.headers.get("Host") or "").lower()
@@ -113,7 +116,9 @@ class Handler(BaseHTTPRequestHandler):
             self.close_connection = True
         except Exception:  # never a traceback in the page: on the console, with a code
             traceback.print_exc(file=sys.stderr)
-            self._json(500, {"ok": False, "diagnostics": [problem("P009", "internal error").to_dict()]})
+            self._json(
+                500, {"ok": False, "diagnostics": [problem("P009", "internal error").to_dict()]}
+            )
 
     # -- GET -----------------------------------------------------------------------------
 

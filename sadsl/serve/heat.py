@@ -92,10 +92,7 @@ def _grid(compiled: CompiledSpec, task: Task | None, q: int) -> JSON:
             if ok and r
         }
         out["walls"] = [
-            [r, c]
-            for r in range(len(values))
-            for c in range(len(values[0]))
-            if (r, c) not in seen
+            [r, c] for r in range(len(values)) for c in range(len(values[0])) if (r, c) not in seen
         ]
         out["start"] = [first[row] - lo[row], first[col] - lo[col]]
     return out
@@ -108,7 +105,9 @@ def _table(compiled: CompiledSpec, task: Task | None, q: int, rows: int) -> JSON
     table = compiled.potential[q]
     if task is not None:
         points, reachable = _points(compiled, task)
-        cells = sorted({tuple(int(x) for x in pt) for pt, r in zip(points, reachable) if r})
+        cells = sorted(
+            {tuple(int(x) for x in pt) for pt, r in zip(points, reachable, strict=True) if r}
+        )
     else:
         cells = [(lo[0] + i,) for i in range(table.shape[0])]
     body = [

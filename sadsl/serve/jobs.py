@@ -13,14 +13,15 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import Diagnostic, SadslError
+from ..errors import SadslError
+from .inputs import build_task, dicts, has_task, parse_spec, spec_diagnostics
 
 if TYPE_CHECKING:
     from ..compile import CompiledSpec
     from ..ir import Spec
     from ..rl.tasks import Task
 
-__all__ = ["JOBS", "build_task", "parse_spec"]
+__all__ = ["JOBS"]
 
 JSON = dict[str, Any]
 Job = Callable[[JSON, Callable[[JSON], None]], JSON]
@@ -28,59 +29,16 @@ EXPORTS = {"json": ".json", "dot": ".dot", "svg": ".svg", "hoa": ".hoa"}
 _TABLE_ROWS = 400
 
 
-def _dicts(diags: tuple[Diagnostic, ...] | list[Diagnostic]) -> list[dict[str, object]]:
-    return [d.to_dict() for d in diags]
-
-
-def _spec_diagnostics(payload: JSON) -> tuple[Spec | None, tuple[Diagnostic, ...]]:
-    from ..checks import analyse
-    from ..syntax import parse
-
-    try:
-        spec = parse(payload["spec"], payload["spec_name"])
-    except SadslError as exc:
-        return None, exc.diagnostics
-    diags = analyse(spec).diagnostics
-    return (None if any(d.severity == "error" for d in diags) else spec), diags
-
-
-def parse_spec(payload: JSON) -> Spec:
-    """The page's spec, checked; a :class:`SadslError` listing its errors otherwise."""
-    from ..errors import SpecError
-
-    spec, diags = _spec_diagnostics(payload)
-    if spec is None:
-        raise SpecError([d for d in diags if d.severity == "error"])
-    return spec
-
-
-def build_task(payload: JSON, spec: Spec) -> Task:
-    """The page's task file with the page's spec in place of the file it names (the file
-    named is only looked at, never read: the editor's text is the spec)."""
-    from ..rl.tasks import parse_task
-
-    return parse_task(
-        payload["task"],
-        payload["task_name"],
-        base=Path(payload["task_base"]),
-        load_spec=lambda _path: spec,
-    )
-
-
-def _has_task(payload: JSON) -> bool:
-    return isinstance(payload.get("task"), str)
-
-
 def check(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
     """Every diagnostic of the spec and (once the spec passes) of the task file."""
-    spec, diags = _spec_diagnostics(payload)
-    out: JSON = {"ok": spec is not None, "diagnostics": _dicts(diags), "task_diagnostics": []}
-    if spec is not None and _has_task(payload):
+    spec, diags = spec_diagnostics(payload)
+    out: JSON = {"ok": spec is not None, "diagnostics": dicts(diags), "task_diagnostics": []}
+    if spec is not None and has_task(payload):
         try:
             task = build_task(payload, spec)
-            out["task_diagnostics"] = _dicts(task.warnings)
+            out["task_diagnostics"] = dicts(task.warnings)
         except SadslError as exc:
-            out["task_diagnostics"] = _dicts(exc.diagnostics)
+            out["task_diagnostics"] = dicts(exc.diagnostics)
             out["ok"] = False
     return out
 
@@ -88,7 +46,7 @@ def check(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
 def _compiled(payload: JSON, spec: Spec) -> tuple[CompiledSpec, Task | None]:
     from ..compile import compile_spec
 
-    if _has_task(payload):
+    if has_task(payload):
         task = build_task(payload, spec)
         return task.compiled, task
     return compile_spec(spec), None

@@ -22,6 +22,10 @@ class _Server(ThreadingHTTPServer):
     allow_reuse_address = True
 
 
+class _Server6(_Server):
+    address_family = socket.AF_INET6
+
+
 def make_server(
     paths: list[str],
     *,
@@ -42,16 +46,14 @@ def make_server(
     if max_body is not None:
         playground.max_body = max_body
     handler = type("PlaygroundHandler", (Handler,), {"playground": playground, "quiet": quiet})
-    server_class = _Server
-    if ":" in host:
-        server_class = type("_Server6", (_Server,), {"address_family": socket.AF_INET6})
+    server_class: type[_Server] = _Server6 if ":" in host else _Server
     return server_class((host, port), handler)
 
 
 def url_of(server: ThreadingHTTPServer) -> str:
     """The page's address, e.g. ``http://127.0.0.1:8765/``."""
-    host, port = server.server_address[:2]
-    shown = f"[{host}]" if ":" in str(host) else str(host)
+    host, port = str(server.server_address[0]), int(server.server_address[1])
+    shown = f"[{host}]" if ":" in host else host
     return f"http://{shown}:{port}/"
 
 
@@ -59,9 +61,10 @@ def serve(server: ThreadingHTTPServer, *, open_browser: bool = False) -> None:
     """Serve until interrupted; start the workers' fork server first (so the first
     keystroke is answered warm), and open the page in a browser if asked."""
     warm_up()
-    if server.server_address[0] not in LOOPBACK:
+    host = str(server.server_address[0])
+    if host not in LOOPBACK:
         print(
-            f"warning: listening on {server.server_address[0]}: anyone who can reach this "
+            f"warning: listening on {host}: anyone who can reach this "
             "address can use the playground (and run jobs on this machine)",
             file=sys.stderr,
         )

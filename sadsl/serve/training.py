@@ -8,7 +8,6 @@ sent to the page as an event, and the run's summary is the result.
 from __future__ import annotations
 
 import dataclasses
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -22,7 +21,7 @@ def train_job(payload: JSON, emit: Callable[[JSON], None]) -> JSON:
     """Train, emitting ``{"points": [[episode, exact], ...]}`` events; return the summary."""
     from ..experiments.run import train
     from ..rl.product import build_product
-    from .jobs import build_task, parse_spec
+    from .inputs import build_task, parse_spec
 
     task = build_task(payload, parse_spec(payload))
     configuration = payload.get("configuration") or task.train.name
@@ -33,6 +32,8 @@ def train_job(payload: JSON, emit: Callable[[JSON], None]) -> JSON:
     product = build_product(task)
     pending: list[list[float]] = []
     last = [0.0]
+
+    import time
 
     def progress(done: int, total: int, exact: float) -> None:
         pending.append([done, exact])

@@ -107,8 +107,11 @@ class Running:
                         continue
                     left = 0
                 if left <= 0:
-                    yield "result", _failure(
-                        "P005", f"the {self._kind} job took longer than {self._seconds:g} s"
+                    yield (
+                        "result",
+                        _failure(
+                            "P005", f"the {self._kind} job took longer than {self._seconds:g} s"
+                        ),
                     )
                     return
                 try:
