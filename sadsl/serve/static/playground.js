@@ -4,7 +4,7 @@
 
 const $ = (id) => document.getElementById(id);
 const STORE = "sadsl-playground/1";
-const DEBOUNCE_MS = 120;
+const DEBOUNCE_MS = 80;
 const SA_WORDS = new Set(["accepting", "automaton", "else", "false", "formula", "from", "initial",
   "int", "locations", "on", "real", "region", "spec", "true", "var", "with"]);
 
