@@ -233,3 +233,16 @@ def test_downloads_are_the_cli_outputs_byte_for_byte(url: str, fmt: str, tmp_pat
     }[fmt]
     subprocess.run([sys.executable, "-m", "sadsl", *command], cwd=ROOT, check=True)
     assert data == out.read_bytes()
+
+
+def test_every_playground_code_is_documented() -> None:
+    import re
+
+    from sadsl.serve.codes import CODES
+
+    catalogue = (ROOT / "docs" / "errors.md").read_text(encoding="utf-8")
+    emitted: set[str] = set()
+    for path in (ROOT / "sadsl" / "serve").rglob("*.py"):
+        emitted.update(re.findall(r'"(P0\d\d)"', path.read_text(encoding="utf-8")))
+    assert emitted == set(CODES)
+    assert [c for c in sorted(CODES) if f"| {c} |" not in catalogue] == []

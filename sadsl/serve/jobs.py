@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import SadslError
+from .codes import problem
 from .inputs import build_task, dicts, has_task, parse_spec, spec_diagnostics
 
 if TYPE_CHECKING:
@@ -105,7 +106,7 @@ def phi(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
     compiled, task = _compiled(payload, spec)
     name = payload["location"]
     if name not in compiled.locations:
-        raise SadslError.single("P002", f"the spec has no location {name!r}")
+        raise SadslError([problem("P002", f"the spec has no location {name!r}")])
     return {"ok": True, **potential_view(compiled, task, name, _TABLE_ROWS)}
 
 
@@ -125,7 +126,7 @@ def export(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
 
     fmt_ = payload["format"]
     if fmt_ not in EXPORTS:
-        raise SadslError.single("P002", f"unknown export format {fmt_!r}")
+        raise SadslError([problem("P002", f"unknown export format {fmt_!r}")])
     spec = parse_spec(payload)
     stem = Path(payload["spec_name"]).stem or "spec"
     with tempfile.TemporaryDirectory(prefix="sadsl-serve-") as tmp:
