@@ -246,3 +246,25 @@ def test_every_playground_code_is_documented() -> None:
         emitted.update(re.findall(r'"(P0\d\d)"', path.read_text(encoding="utf-8")))
     assert emitted == set(CODES)
     assert [c for c in sorted(CODES) if f"| {c} |" not in catalogue] == []
+
+
+def test_the_command_warns_off_the_loopback_and_refuses_bad_arguments(tmp_path: Path) -> None:
+    from sadsl.cli import main
+
+    assert main(["serve", str(tmp_path / "missing.sa")]) == 2
+    assert main(["serve", "--memory-limit", "lots"]) == 2
+    assert main(["serve", "--time-limit", "0"]) == 2
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sadsl", "serve", "--host", "0.0.0.0", "--port", "0"],
+        cwd=ROOT,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stderr is not None
+        first = proc.stderr.readline()
+        assert first.startswith("warning: listening on 0.0.0.0: anyone who can reach"), first
+        assert "sadsl playground on http://0.0.0.0:" in proc.stderr.readline()
+    finally:
+        proc.terminate()
+        proc.wait(10)
