@@ -56,8 +56,10 @@ def test_the_page_and_its_assets_are_served_with_a_strict_policy(url: str) -> No
     status, headers, body = request(url, "GET", "/")
     assert status == 200 and b"sadsl playground" in body
     assert "script-src 'self'" in headers["Content-Security-Policy"]
-    for asset in ("/static/playground.js", "/static/playground.css", "/static/favicon.svg"):
-        assert request(url, "GET", asset)[0] == 200
+    from sadsl.serve.handler import ASSETS
+
+    for asset in ASSETS:
+        assert request(url, "GET", asset)[0] == 200, asset
     status, _, body = request(url, "GET", "/static/../../pyproject.toml")
     assert status == 404 and codes(json.loads(body)) == ["P008"]
 
@@ -268,3 +270,21 @@ def test_the_command_warns_off_the_loopback_and_refuses_bad_arguments(tmp_path: 
     finally:
         proc.terminate()
         proc.wait(10)
+
+
+def test_the_page_is_offline_every_asset_ships_in_the_package() -> None:
+    """No CDN, no remote font: the only URL in the assets is the SVG namespace; every file
+    under static/ is served, and every module a script imports is one of them."""
+    import re
+
+    from sadsl.serve.handler import ASSETS
+
+    static = ROOT / "sadsl" / "serve" / "static"
+    served = {name for name, _ in ASSETS.values()}
+    assert served == {p.name for p in static.iterdir()}
+    for path in static.iterdir():
+        text = path.read_text(encoding="utf-8")
+        urls = set(re.findall(r"(?:https?:)?//[\w.-]+\.[a-z]{2,}[^\s\"')]*", text))
+        assert urls <= {"http://www.w3.org/2000/svg"}, (path.name, urls)
+        for module in re.findall(r'from "\./([\w.]+)"', text):
+            assert module in served, (path.name, module)

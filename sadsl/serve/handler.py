@@ -26,6 +26,8 @@ JSON = dict[str, Any]
 ASSETS = {
     "/": ("index.html", "text/html; charset=utf-8"),
     "/static/playground.js": ("playground.js", "text/javascript; charset=utf-8"),
+    "/static/editor.js": ("editor.js", "text/javascript; charset=utf-8"),
+    "/static/pictures.js": ("pictures.js", "text/javascript; charset=utf-8"),
     "/static/playground.css": ("playground.css", "text/css; charset=utf-8"),
     "/static/favicon.svg": ("favicon.svg", "image/svg+xml"),
 }

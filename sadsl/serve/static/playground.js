@@ -2,11 +2,12 @@
 // Plain JavaScript, no libraries; every request goes to the server that served the page.
 "use strict";
 
+import { escapeHTML, gutterHTML, highlightSA, highlightTOML, marksHTML } from "./editor.js";
+import { heatmap, phiTable, plotSVG } from "./pictures.js";
+
 const $ = (id) => document.getElementById(id);
 const STORE = "sadsl-playground/1";
 const DEBOUNCE_MS = 80;
-const SA_WORDS = new Set(["accepting", "automaton", "else", "false", "formula", "from", "initial",
-  "int", "locations", "on", "real", "region", "spec", "true", "var", "with"]);
 
 const state = {
   specKey: null, spec: "", taskKey: null, task: null, tab: "spec",
@@ -54,49 +55,6 @@ function restore() {
 
 // -- the editor --------------------------------------------------------------------------
 
-function escapeHTML(text) {
-  return text.replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
-}
-
-function highlightSA(line) {
-  const out = [];
-  const re = /(#.*$)|("(?:[^"\\]|\\.)*")|(\b\d+(?:\.\d+)?\b)|([A-Za-z_][A-Za-z0-9_]*)|(->|<=|>=|==|!=|[&|!<>=+\-*\/\[\],:{}()])/g;
-  let last = 0, m;
-  while ((m = re.exec(line)) !== null) {
-    out.push(escapeHTML(line.slice(last, m.index)));
-    const t = escapeHTML(m[0]);
-    if (m[1]) out.push(`<span class="com">${t}</span>`);
-    else if (m[2]) out.push(`<span class="str">${t}</span>`);
-    else if (m[3]) out.push(`<span class="num">${t}</span>`);
-    else if (m[4]) out.push(SA_WORDS.has(m[0]) ? `<span class="kw">${t}</span>` : t);
-    else out.push(`<span class="op">${t}</span>`);
-    last = re.lastIndex;
-  }
-  out.push(escapeHTML(line.slice(last)));
-  return out.join("");
-}
-
-function highlightTOML(line) {
-  const sec = /^(\s*)(\[\[?[^\]]*\]\]?)(.*)$/.exec(line);
-  if (sec) return escapeHTML(sec[1]) + `<span class="sec">${escapeHTML(sec[2])}</span>` + highlightTOMLRest(sec[3]);
-  return highlightTOMLRest(line);
-}
-
-function highlightTOMLRest(line) {
-  const out = [];
-  const re = /(#.*$)|("(?:[^"\\]|\\.)*"|'[^']*')|(\b\d[\d_]*(?:\.\d+)?(?:e[+-]?\d+)?\b)|(\btrue\b|\bfalse\b)|([A-Za-z_][A-Za-z0-9_.-]*)(?=\s*=)/g;
-  let last = 0, m;
-  while ((m = re.exec(line)) !== null) {
-    out.push(escapeHTML(line.slice(last, m.index)));
-    const t = escapeHTML(m[0]);
-    const cls = m[1] ? "com" : m[2] ? "str" : m[3] ? "num" : m[4] ? "kw" : "op";
-    out.push(`<span class="${cls}">${t}</span>`);
-    last = re.lastIndex;
-  }
-  out.push(escapeHTML(line.slice(last)));
-  return out.join("");
-}
-
 function currentText() { return state.tab === "task" ? (state.task || "") : state.spec; }
 
 function renderEditor() {
@@ -110,36 +68,8 @@ function renderEditor() {
 
 function renderMarks(lines) {
   const diags = state.diags[state.tab].filter((d) => d.line);
-  const bad = new Map();
-  for (const d of diags) {
-    const worst = bad.get(d.line);
-    if (worst !== "error") bad.set(d.line, d.severity);
-  }
-  $("gutter").innerHTML = lines.map((_, i) => {
-    const s = bad.get(i + 1);
-    const cls = s === "error" ? "bad" : s ? "warn" : "";
-    return `<span class="${cls}" data-line="${i + 1}">${i + 1}</span>`;
-  }).join("\n") + "\n";
-  const out = lines.map((line, i) => {
-    const n = i + 1;
-    const here = diags.filter((d) => d.line <= n && (d.end_line || d.line) >= n);
-    if (!here.length) return escapeHTML(line);
-    // one squiggle per line: from the first start to the last end on this line
-    let from = line.length, to = 0, sev = "warning";
-    for (const d of here) {
-      const a = d.line === n ? d.column - 1 : 0;
-      const b = (d.end_line || d.line) === n ? Math.max(d.end_column - 1, a + 1) : line.length;
-      from = Math.min(from, a); to = Math.max(to, b);
-      if (d.severity === "error") sev = "error";
-    }
-    from = Math.max(0, Math.min(from, line.length));
-    const inner = line.slice(from, to);
-    const empty = inner.length === 0 ? " empty" : "";
-    return escapeHTML(line.slice(0, from)) +
-      `<span class="squiggle ${sev}${empty}" data-line="${n}" data-column="${from + 1}">${escapeHTML(inner)}</span>` +
-      escapeHTML(line.slice(to));
-  });
-  $("marks").innerHTML = out.join("\n") + "\n";
+  $("gutter").innerHTML = gutterHTML(lines, diags);
+  $("marks").innerHTML = marksHTML(lines, diags);
 }
 
 function syncScroll() {
@@ -274,66 +204,6 @@ async function showPhi(name) {
   else box.innerHTML = `<p>${escapeHTML(result.message)}</p>`;
 }
 
-const SVGNS = "http://www.w3.org/2000/svg";
-function el(name, attrs, text) {
-  const node = document.createElementNS(SVGNS, name);
-  for (const [k, v] of Object.entries(attrs || {})) node.setAttribute(k, String(v));
-  if (text !== undefined) node.textContent = text;
-  return node;
-}
-
-// viridis, sampled at 6 stops
-const STOPS = [[68, 1, 84], [65, 68, 135], [42, 120, 142], [34, 168, 132], [122, 209, 81], [253, 231, 37]];
-function colour(t) {
-  const x = Math.max(0, Math.min(1, t)) * (STOPS.length - 1);
-  const i = Math.min(Math.floor(x), STOPS.length - 2), f = x - i;
-  const c = STOPS[i].map((a, k) => Math.round(a + (STOPS[i + 1][k] - a) * f));
-  return `rgb(${c[0]},${c[1]},${c[2]})`;
-}
-
-function heatmap(r) {
-  const rows = r.values.length, cols = r.values[0].length;
-  const cell = Math.max(4, Math.min(24, Math.floor(300 / Math.max(rows, cols))));
-  const pad = 34, w = pad + cols * cell + 70, h = pad + rows * cell + 10;
-  const svg = el("svg", { viewBox: `0 0 ${w} ${h}`, width: w, height: h, class: "heatmap" });
-  const finite = r.values.flat().filter((v) => typeof v === "number");
-  const lo = Math.min(...finite), hi = Math.max(...finite);
-  const walls = new Set(r.walls.map(([a, b]) => `${a},${b}`));
-  for (let i = 0; i < rows; i++) {
-    for (let j = 0; j < cols; j++) {
-      const v = r.values[i][j];
-      const wall = walls.has(`${i},${j}`);
-      // row variable down the page, column variable across (the heatmaps of sadsl viz --potential)
-      const rect = el("rect", { x: pad + j * cell, y: pad + i * cell, width: cell, height: cell,
-        fill: wall ? "#4a5568" : typeof v === "number" ? colour(hi > lo ? (v - lo) / (hi - lo) : 0) : "#edf2f7",
-        class: wall ? "cell wall" : "cell" });
-      rect.appendChild(el("title", {}, `${r.row.name} = ${r.row.lo + i}, ${r.col.name} = ${r.col.lo + j}: ` +
-        (wall ? "wall" : `Φ = ${typeof v === "number" ? v : v === null ? "∞" : v}`)));
-      svg.appendChild(rect);
-    }
-  }
-  if (r.start) {
-    svg.appendChild(el("circle", { cx: pad + (r.start[1] + 0.5) * cell, cy: pad + (r.start[0] + 0.5) * cell,
-      r: cell * 0.3, fill: "none", stroke: "#fff", "stroke-width": 2, class: "start" }));
-  }
-  svg.appendChild(el("text", { x: pad, y: 12 }, `${r.col.name} → (${r.col.lo}..${r.col.hi})` + (r.caption ? `   ${r.caption}` : "")));
-  svg.appendChild(el("text", { x: 4, y: pad + 10 }, `${r.row.name} ↓`));
-  const lx = pad + cols * cell + 12;
-  for (let k = 0; k < 20; k++) {
-    svg.appendChild(el("rect", { x: lx, y: pad + (19 - k) * (rows * cell / 20), width: 12,
-      height: rows * cell / 20 + 0.5, fill: colour(k / 19) }));
-  }
-  svg.appendChild(el("text", { x: lx + 16, y: pad + 8 }, String(hi)));
-  svg.appendChild(el("text", { x: lx + 16, y: pad + rows * cell }, String(lo)));
-  return svg;
-}
-
-function phiTable(r) {
-  const head = r.columns.map((c) => `<th>${escapeHTML(c)}</th>`).join("");
-  const body = r.rows.map((row) => `<tr>${row.map((v) => `<td>${v === null ? "∞" : v}</td>`).join("")}</tr>`).join("");
-  return `<table><tr>${head}</tr>${body}</table>` + (r.truncated ? "<p>(the first rows)</p>" : "");
-}
-
 // -- the task: p* and training -----------------------------------------------------------
 
 function renderTask(task) {
@@ -355,26 +225,8 @@ function fill(select, values) {
 }
 
 function drawPlot() {
-  const svg = $("plot");
-  const W = 480, H = 220, L = 40, R = 10, T = 10, B = 28;
   const total = state.total || Number($("episodes").value) || 1;
-  const x = (e) => L + (W - L - R) * e / total, y = (p) => T + (H - T - B) * (1 - p);
-  svg.replaceChildren();
-  for (const p of [0, 0.25, 0.5, 0.75, 1]) {
-    svg.appendChild(el("line", { x1: L, x2: W - R, y1: y(p), y2: y(p), class: "grid" }));
-    svg.appendChild(el("text", { x: 4, y: y(p) + 3 }, p.toFixed(2)));
-  }
-  svg.appendChild(el("line", { x1: L, x2: L, y1: T, y2: H - B, class: "axis" }));
-  svg.appendChild(el("line", { x1: L, x2: W - R, y1: H - B, y2: H - B, class: "axis" }));
-  svg.appendChild(el("text", { x: W - R - 150, y: H - 8 }, `episodes (0..${total})`));
-  if (state.pStar !== null) {
-    svg.appendChild(el("line", { x1: L, x2: W - R, y1: y(state.pStar), y2: y(state.pStar), class: "pstar" }));
-  }
-  if (state.points.length) {
-    const pts = state.points.map(([e, p]) => `${x(e).toFixed(1)},${y(p).toFixed(1)}`).join(" ");
-    svg.appendChild(el("polyline", { points: pts, class: "curve" }));
-  }
-  svg.dataset.points = String(state.points.length);
+  plotSVG($("plot"), total, state.pStar, state.points);
 }
 
 async function train() {
