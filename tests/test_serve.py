@@ -202,14 +202,16 @@ def test_a_client_that_disconnects_mid_stream_stops_the_worker(url: str) -> None
         "episodes": 900_000,
         "engine": "python",
     }
+    before = set(multiprocessing.active_children())
     s, seen = _stream_lines(url, body)
     assert b"text/event-stream" in seen
-    assert multiprocessing.active_children()
+    worker = set(multiprocessing.active_children()) - before
+    assert worker  # the training run's process
     s.close()
     deadline = time.monotonic() + 10
-    while multiprocessing.active_children() and time.monotonic() < deadline:
+    while any(p.is_alive() for p in worker) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert not multiprocessing.active_children()
+    assert not any(p.is_alive() for p in worker)
     alive(url)
     # both training slots are free again
     streams = [_stream_lines(url, body)[0] for _ in range(2)]

@@ -57,7 +57,10 @@ def _child(conn: Connection, kind: str, payload: JSON, memory: int) -> None:
 
     from ..errors import SadslError
 
-    resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    try:
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    except (ValueError, OSError) as exc:  # a platform that will not cap it (macOS)
+        print(f"sadsl serve: the memory limit is not enforced here: {exc}", file=sys.stderr)
     try:
         from .jobs import JOBS
 
