@@ -67,12 +67,10 @@ class Playground:
         payload: JSON = {"spec": spec, "spec_name": name}
         if body.get("task") is not None:
             key = body.get("task_key")
-            opened = self.files.open(key)
-            if opened.kind != "task":
+            path = self.files.path(key)
+            if path.suffix != ".toml":
                 raise Problem("P002", f"{key!r} is not a task file")
-            payload.update(
-                task=_text(body, "task"), task_name=key, task_base=str(opened.path.parent)
-            )
+            payload.update(task=_text(body, "task"), task_name=key, task_base=str(path.parent))
         return payload
 
     def job(self, kind: str, body: JSON) -> JSON:

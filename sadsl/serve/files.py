@@ -10,6 +10,7 @@ left out.
 
 from __future__ import annotations
 
+import threading
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ __all__ = ["MAX_FILE", "FileSet", "Opened"]
 MAX_FILE = 1 << 20  # bytes: a spec or task file larger than this is not opened
 _KINDS = {".sa": "spec", ".toml": "task"}
 _MAX_FILES = 2000
+_FRESH = 2.0  # seconds a listing is reused
 
 
 @dataclass(frozen=True)
@@ -40,8 +42,21 @@ class FileSet:
     def __init__(self, given: list[str], *, bundled: Path | None) -> None:
         self._given = list(given)
         self._bundled = bundled
+        self._cached: tuple[float, dict[str, Path]] | None = None
+        self._lock = threading.Lock()
 
     def _table(self) -> dict[str, Path]:
+        """The table, rebuilt when older than :data:`_FRESH` seconds (files added to a
+        folder appear; a keystroke does not walk the folders again)."""
+        import time
+
+        with self._lock:
+            now = time.monotonic()
+            if self._cached is None or now - self._cached[0] > _FRESH:
+                self._cached = (now, self._build())
+            return self._cached[1]
+
+    def _build(self) -> dict[str, Path]:
         table: dict[str, Path] = {}
         for text in self._given:
             path = Path(text)
@@ -69,12 +84,18 @@ class FileSet:
         """``[{"key": ..., "kind": "spec" | "task"}]``, the command line's files first."""
         return [{"key": k, "kind": _KINDS[p.suffix]} for k, p in self._table().items()]
 
-    def open(self, key: object) -> Opened:
-        """The file ``key`` (P003 unless it is one of :meth:`listing`'s)."""
+    def path(self, key: object) -> Path:
+        """The path of the file ``key`` (P003 unless it is one of :meth:`listing`'s)."""
         table = self._table()
         if not isinstance(key, str) or key not in table:
             raise Problem("P003", f"no file {key!r} is served here")
-        path = table[key]
+        return table[key]
+
+    def open(self, key: object) -> Opened:
+        """The file ``key`` (P003 unless it is one of :meth:`listing`'s)."""
+        path = self.path(key)
+        assert isinstance(key, str)
+        table = self._table()
         text = _read(path)
         if path.suffix != ".toml":
             return Opened(key, "spec", text, path)
