@@ -71,6 +71,7 @@ class Handler(BaseHTTPRequestHandler):
         self._send(status, _dumps(data).encode("utf-8"), "application/json")
 
     def _problem(self, exc: Problem) -> None:
+        self.close_connection = True  # a refused request's body may be unread
         self._json(exc.status, {"ok": False, "diagnostics": [exc.diagnostic.to_dict()]})
 
     def _host_ok(self) -> bool:
@@ -95,8 +96,7 @@ class Handler(BaseHTTPRequestHandler):
         except ValueError:
             raise Problem("P002", "a request body must have a Content-Length") from None
         cap = self.playground.max_body
-        if length < 0 or length > cap:
-            self.close_connection = True  # the body is not read
+        if length < 0 or length > cap:  # refused unread (the connection is closed)
             raise Problem("P001", f"the request body has {length} bytes; the limit is {cap}")
         raw = self.rfile.read(length)
         try:
