@@ -213,10 +213,14 @@ def test_a_client_that_disconnects_mid_stream_stops_the_worker(url: str) -> None
         time.sleep(0.1)
     assert not any(p.is_alive() for p in worker)
     alive(url)
-    # both training slots are free again
+    # both training slots are free again; a third run while two stream is refused
     streams = [_stream_lines(url, body)[0] for _ in range(2)]
-    for st in streams:
-        st.close()
+    try:
+        status, data = post(url, "/api/train", body)
+        assert status == 503 and codes(data) == ["P010"]
+    finally:
+        for st in streams:
+            st.close()
 
 
 @pytest.mark.parametrize("fmt", ["json", "dot", "svg", "hoa"])
