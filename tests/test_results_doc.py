@@ -34,8 +34,17 @@ def test_the_per_task_tables_are_the_generated_ones() -> None:
         assert _tables(doc, header) == want
 
 
-def test_the_results_cover_both_configurations_and_30_seeds() -> None:
+def test_the_results_cover_every_configuration_and_30_seeds() -> None:
+    from sadsl import load_task
+
+    names = {
+        c.name
+        for task in ("reach", "recurrence", "sequential", "branching")
+        for c in load_task(DOCS.parent / "specs" / f"{task}.toml").configurations
+    }
     generated = (DOCS / "results" / "summary.md").read_text()
     rows = [r for t in _tables(generated, "| configuration | method |") for r in t.splitlines()[2:]]
-    assert {r.split(" | ")[0].strip("| ") for r in rows} == {"exact", "paper"}
+    assert {r.split(" | ")[0].strip("| ") for r in rows} == names
     assert {r.split(" | ")[2] for r in rows} == {"30"}
+    claims = _tables(generated, "| task | claim (source) |")[0].splitlines()[0]
+    assert all(f" {name} |" in claims for name in names)  # a verdict column per configuration
