@@ -154,6 +154,85 @@ def test_the_authors_first_step_is_greedy_and_ties_go_to_the_lowest_action() -> 
     assert q[0, 1] == 1.0 and q[0, 0] == 1 + 1 / 3
 
 
+def _one_episode(
+    cfg: TrainConfig, rand: np.ndarray, engine: str = "python", budget: int | None = None
+) -> Any:
+    task = _corridor(cfg)
+    product = build_product(task)
+    k = kernel_inputs(product, reward_tables(product, "symbolic", cfg), cfg, budget or len(rand))
+    learner = make_engine(engine, k, float(cfg.q_init))  # type: ignore[arg-type]
+    learner.train(rand, 0)
+    return learner.q_table(), product
+
+
+@pytest.mark.parametrize("engine", ["numba", "python"])
+def test_the_authors_update_form_by_hand_with_a_discount(engine: str) -> None:
+    """With gamma != 1 their form r + gamma (max Q' - Q) is not standard Q-learning, and
+    their shaping has no gamma: the same greedy episode as above, gamma = 0.5."""
+    rand = np.zeros((1, 4, 3))
+    rand[0, :, 0] = 0.99
+    cfg = dataclasses.replace(AUTHORS, discount=0.5)
+    q, product = _one_episode(cfg, rand, engine)
+    n = product.n_env_states
+    q0, qf = product.compiled.location_index("q0"), product.accepting
+    phi = {(0, q0): 2.0, (1, q0): 1.0, (2, qf): 5.0, (3, qf): 5.0}
+    expected = np.ones_like(q)
+    trace = [((0, q0), (1, q0)), ((1, q0), (2, qf)), ((2, qf), (3, qf)), ((3, qf), (3, qf))]
+    for step, (x, x2) in enumerate(trace):
+        alpha = max(0.01, 1 / (step + 2))
+        r = (5.0 if x2[1] == qf else 0.0) + (phi[x] - phi[x2])
+        row, row2 = x[1] * n + x[0], x2[1] * n + x2[0]
+        expected[row, 0] += alpha * (r + 0.5 * (expected[row2].max() - expected[row, 0]))
+    np.testing.assert_array_equal(q, expected)
+    standard = dataclasses.replace(cfg, update="standard")
+    assert not np.array_equal(_one_episode(standard, rand, engine)[0], q)
+
+
+def test_epsilon_at_step_k_comes_from_k_steps() -> None:
+    """A budget of two episodes of 4 steps: epsilon(k) = 1 - 0.95 k / 4 after the greedy
+    first step; the first episode.
+    At step 1 (epsilon 0.7625) a draw of 0.7 explores ("stay"), so the move right from
+    x = 1 is learnt one step later, with alpha = 1/4 instead of 1/3."""
+    rand = np.zeros((1, 4, 3))
+    rand[:, :, 0] = 0.99
+    rand[0, 1, 0], rand[0, 1, 1] = 0.7, 0.9  # epsilon(2) = 0.525 would not explore
+    q, product = _one_episode(AUTHORS, rand, budget=2)
+    q0 = product.compiled.location_index("q0")
+    assert q[q0 * product.n_env_states + 1, 0] == 1.25
+
+
+def test_partial_ties_go_to_the_lowest_action_in_training_and_evaluation() -> None:
+    """Three actions (0 left, 1 stay, 2 right): after the first step the start row is
+    [0.5, 1, 1]; the tie between stay and right goes to stay (the lowest index), in
+    training and in the evaluation of the greedy policy; broken at random, right is taken."""
+    spec = sadsl.parse(CORRIDOR_SPEC)
+    mdp = sadsl.finite_mdp(
+        successors=[[[max(x - 1, 0)], [x], [min(x + 1, 3)]] for x in range(4)],
+        probabilities=[[[1.0], [1.0], [1.0]] for _ in range(4)],
+        start=1,
+        labels={"x": [0, 1, 2, 3]},
+    )
+    from sadsl.rl.learners.qlearning import QLearner
+
+    def run(ties: str) -> tuple[np.ndarray, float]:
+        cfg = dataclasses.replace(AUTHORS, ties=ties)
+        task = sadsl.make_task(spec, mdp, 4, train=cfg)
+        product = build_product(task)
+        learner = QLearner(product, reward_tables(product, "symbolic", cfg), cfg, 1, "python")
+        rand = np.zeros((1, 4, 3))
+        rand[0, :, 0] = 0.99
+        rand[0, :, 1] = 0.9  # the last of the tied actions, when ties are random
+        learner.train(rand, 0, None)
+        learner.checkpoint(np.full(4096, 0.9))
+        return learner.learner.q_table(), learner.exact()
+
+    q, exact = run("first")
+    assert q[1].tolist() == [0.5, 1.0, 1.0]  # x = 1: left was tried first (all tied)
+    assert (q[2:4] == 1.0).all() and exact == 0.0  # then "stay" for ever: never accepts
+    q_random, exact_random = run("random")
+    assert q_random[1, 2] != 1.0 and exact_random > 0  # a random tie went right at once
+
+
 def test_authors_on_reach_accepting_values_grow_past_d_max() -> None:
     """Acceptance pays d_max on every step and bootstraps: the accepting rows' values grow
     without bound (SEMANTICS.md 5.6); untouched rows keep Q0 = 1."""
@@ -165,7 +244,7 @@ def test_authors_on_reach_accepting_values_grow_past_d_max() -> None:
     accepting = record.q[acc * n : (acc + 1) * n]
     assert accepting.max() > task.train.d_max
     untouched = (record.q == 1.0).all(axis=1)
-    assert untouched.any() and np.isin(record.q[untouched], [1.0]).all()
+    assert 0 < untouched.sum() < len(record.q)  # unvisited rows keep Q0 = 1, the others moved
     assert record.final_exact > 0.9
 
 
@@ -225,6 +304,17 @@ def test_cli_set_over_configuration_records_the_effective_values(tmp_path: Path)
     assert record["episodes"] == 20
     q = np.load(out / "reach__symbolic__0__authors" / "q.npy")
     assert not (q == 1.0).all(axis=1).any()  # no row kept the configuration's Q0 = 1
+
+
+def test_an_override_a_configuration_cannot_take_refuses_only_that_configuration() -> None:
+    """--set train.learner="double" is for [train]: the authors' Q-learning is refused
+    (left out, and raised when chosen), the other configurations take it."""
+    task = sadsl.load_task(SPECS / "reach.toml", {"train.learner": "double"})
+    assert task.train.learner == "double"
+    assert [c.name for c in task.configurations] == ["exact", "paper"]
+    assert task.configured("paper").train.learner == "double"
+    with pytest.raises(TaskError, match='cannot go with learner = "double"'):
+        task.configured("authors")
 
 
 def test_a_bad_override_of_a_configuration_key_is_reported_once() -> None:

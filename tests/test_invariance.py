@@ -211,10 +211,10 @@ def test_paper_configuration_leaves_acceptance_within_n_open() -> None:
 
 
 def test_authors_reward_is_not_acceptance_maximising() -> None:
-    """CE2 (SEMANTICS.md 5.5) on reach with N = 25: d_max on every step in acceptance
-    values arriving early over arriving surely; their optimum (finite horizon, (t, s, q)
-    for the exact argument) accepts less than p* when a risky shortcut exists.  Here: a
-    trap next to the short path makes the two optima differ."""
+    """CE2 (SEMANTICS.md 5.5) as a task (N = 10): d_max on every step in acceptance
+    values arriving early over arriving surely, so with a risky shortcut (the goal or a
+    trap, each w.p. 1/2) beside a sure slow path, their optimum (finite horizon, by
+    backward induction) accepts 0.5 against p* = 1."""
     import sadsl
 
     spec = sadsl.parse(

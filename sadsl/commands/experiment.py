@@ -188,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
         if args.resume and not fresh_plan:
             jobs = read_plan(out).jobs
         else:
-            jobs = plan_jobs(
+            jobs, loaded = plan_jobs(
                 [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
                 methods=methods,
                 seeds=seeds,
@@ -198,7 +198,11 @@ def run(args: argparse.Namespace) -> int:
                 engine=args.engine or "numba",
                 out_dir=out,
                 overrides=overrides,
-            )[0]
+            )
+            for task in loaded.values():  # configurations that --set makes invalid
+                for name, why in task.refused.items():
+                    reason = why[0].message if why else "the overrides do not apply"
+                    err(f"note: {task.name}: configuration {name!r} left out: {reason}")
         if not jobs:
             raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
         if args.claims is not None:  # a bad claims file is reported before the sweep runs

@@ -199,6 +199,9 @@ def plan_jobs(
         wanted = [m for m in (methods or task.train.methods) if m in task.train.methods]
         for method in wanted:
             get_method(method)  # an unknown name is a TaskError naming the methods
+        for name in configurations or ():
+            if name in task.refused:  # asked for by name: say why it cannot run
+                task.configured(name)
         for i, cfg in enumerate(task.configurations):
             if configurations is not None and cfg.name not in configurations:
                 continue

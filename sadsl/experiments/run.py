@@ -220,13 +220,16 @@ def train(
     record.extra = learner.extra()
     if task.overrides:  # the keys set from outside the task file (--set, load_task(...))
         record.extra["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
-    record.extra["protocol"] = protocol(cfg, n_episodes)
+    record.extra["protocol"] = protocol(
+        dataclasses.replace(cfg, time_in_state=product.time_in_state(cfg.time_in_state)), n_episodes
+    )
     return record
 
 
 def protocol(cfg: TrainConfig, episodes: int) -> dict[str, Any]:
     """The protocol a run used, every key with its effective value (JSON): the task
-    file's ``[train]`` table, its configuration and any override applied."""
+    file's ``[train]`` table, its configuration and any override applied (``"auto"``
+    resolved for the run's product)."""
     out: dict[str, Any] = json.loads(json.dumps(dataclasses.asdict(cfg)))
     out["episodes"] = episodes
     out["configuration"] = out.pop("name")

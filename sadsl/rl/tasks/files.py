@@ -106,7 +106,9 @@ def parse_task(
     horizon = _horizon(env_t, errs)
     train = load_train(train_t, errs)
     forced = {o.key: o.value for o in overrides if o.section == "train"}
-    variants = load_configurations(data.get("configurations"), train_t, train, errs, forced)
+    variants, refused = load_configurations(
+        data.get("configurations"), train_t, train, errs, forced
+    )
     task = None
     if spec is not None and mdp is not None and horizon is not None and not errs.diags:
         start_key = next((k for k in ("start", "map", "id") if k in env_t), "type")
@@ -126,6 +128,7 @@ def parse_task(
             overrides,
             variants,
             warnings=tuple(errs.warnings),
+            refused=refused,
         )
         try:
             problems = label_problems(task.compiled, mdp)

@@ -60,6 +60,9 @@ class Task:
     overrides: tuple[Any, ...] = ()
     variants: tuple[TrainConfig, ...] = field(default=(), repr=False)
     warnings: tuple[Diagnostic, ...] = field(default=(), repr=False, compare=False)
+    #: configurations the overrides cannot apply to: name -> why (left out of
+    #: :attr:`configurations`; :meth:`configured` raises it)
+    refused: Mapping[str, tuple[Diagnostic, ...]] = field(default_factory=dict, repr=False)
 
     @property
     def configurations(self) -> tuple[TrainConfig, ...]:
@@ -69,7 +72,10 @@ class Task:
         return (self.train, *rest)
 
     def configured(self, name: str) -> Task:
-        """The task under its configuration ``name`` (its ``train`` replaced)."""
+        """The task under its configuration ``name`` (its ``train`` replaced); a
+        configuration the overrides cannot apply to raises why (a TaskError)."""
+        if name in self.refused:
+            raise TaskError(list(self.refused[name]))
         for cfg in self.configurations:
             if cfg.name == name:
                 return self if cfg is self.train else dataclasses.replace(self, train=cfg)

@@ -7,6 +7,7 @@ import re
 from collections.abc import Mapping
 from typing import Any
 
+from ...errors import Diagnostic
 from ...support.values import (
     EPISODES,
     NON_NEGATIVE_INT,
@@ -24,7 +25,7 @@ from ..methods import method_names
 from .config import EpsilonSchedule, LearningRate, TrainConfig
 from .located import Errors, SectionProblems
 
-__all__ = ["CONFIGURATION_KEYS", "TRAIN_KEYS", "load_configurations", "load_train"]
+__all__ = ["CONFIGURATION_KEYS", "TRAIN_KEYS", "Refused", "load_configurations", "load_train"]
 
 TRAIN_KEYS = frozenset(
     {
@@ -367,23 +368,32 @@ class _Renamed(Errors):
             self.errs.add(code, self.section, key, msg, hint)
 
 
+#: name -> why the overrides cannot apply to that configuration (its diagnostics)
+Refused = dict[str, tuple[Diagnostic, ...]]
+
+
 def load_configurations(
     configs: Any,
     train_t: Mapping[str, Any],
     base: TrainConfig,
     errs: Errors,
     overrides: Mapping[str, Any] | None = None,
-) -> tuple[TrainConfig, ...]:
+) -> tuple[tuple[TrainConfig, ...], Refused]:
     """The ``[configurations.NAME]`` tables: each is ``[train]`` with its keys changed,
     validated as ``[train]`` is; the base configuration comes first.  ``overrides`` (the
     ``train.KEY`` values set from outside the file, ``--set``) apply on top of every
     configuration: the user's explicit value wins over the table's (and a new episode
-    budget replaces the per-method ones unless those are overridden too)."""
+    budget replaces the per-method ones unless those are overridden too).  A
+    configuration that is valid as written but not with the overrides (``--set
+    train.learner="double"`` against the authors' Q-learning) is *refused*, not an error of
+    the file: it is left out, and choosing it raises its diagnostics
+    (:meth:`~sadsl.rl.tasks.Task.configured`)."""
+    refused: Refused = {}
     if configs is None:
-        return (base,)
+        return (base,), refused
     if not isinstance(configs, dict):
         errs.add("T004", "configurations", None, "must be tables [configurations.NAME]")
-        return (base,)
+        return (base,), refused
     forced = dict(overrides or {})
     if "episodes" in forced and "method_episodes" not in forced:
         forced["method_episodes"] = {}
@@ -423,9 +433,18 @@ def load_configurations(
         merged = {k: v for k, v in train_t.items() if k != "configuration"} | {
             k: v for k, v in table.items() if k in CONFIGURATION_KEYS
         }
+        as_written = dict(merged)
         merged |= {k: v for k, v in forced.items() if k in CONFIGURATION_KEYS}
         own = {k: v for k, v in table.items() if k not in forced}
-        cfg = load_train(merged, _Renamed(errs, section, own))
+        probe = Errors(errs.where, tuple(errs.overridden.values()))
+        cfg = load_train(merged, _Renamed(probe, section, own))
+        if probe.diags and merged != as_written:
+            clean = Errors(errs.where)
+            load_train(as_written, _Renamed(clean, section, table))
+            if not clean.diags:  # the overrides, not the file, make it invalid
+                refused[name] = tuple(probe.diags)
+                continue
+        errs.diags.extend(probe.diags)
         if len(errs.diags) == before:
             out.append(dataclasses.replace(cfg, name=name))
-    return tuple(out)
+    return tuple(out), refused
