@@ -18,6 +18,7 @@ from .checks import analyse
 from .errors import Diagnostic, SpecError
 from .ir import Spec
 from .support.arguments import arg, check_instance, check_path, instance_of
+from .support.inputs import read_input
 from .syntax import decode_source
 from .syntax import format_spec as _format_spec
 from .syntax import parse as _parse_syntax
@@ -63,7 +64,7 @@ def parse(text: str, filename: str = "<input>", *, check: bool = True) -> Spec:
 def load(path: str | os.PathLike[str], *, check: bool = True) -> Spec:
     """Read, parse and (unless ``check=False``) check a ``.sa`` file."""
     p = check_path(arg("sadsl.load", "path"), path)
-    return parse(decode_source(p.read_bytes(), str(path)), str(path), check=check)
+    return parse(decode_source(read_input(p), str(path)), str(path), check=check)
 
 
 @instance_of("spec", Spec, "a Spec", _NEED_SPEC)

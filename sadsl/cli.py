@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 from .commands import COMMANDS
 from .commands.common import EXIT_ERRORS, EXIT_USAGE, HelpFormatter, UsageError, err
-from .errors import OutputError, SadslError
+from .errors import InputError, OutputError, SadslError
 
 __all__ = ["EXIT_PIPE", "build_parser", "main"]
 
@@ -79,8 +79,11 @@ def _main(argv: Sequence[str] | None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_USAGE
+    from .support.inputs import track_inputs
+
     try:
-        code = int(args.func(args))
+        with track_inputs():
+            code = int(args.func(args))
         # Flush here, so that a closed pipe is noticed now and not at interpreter exit.
         sys.stdout.flush()
         return code
@@ -89,7 +92,7 @@ def _main(argv: Sequence[str] | None) -> int:
     except UsageError as exc:
         err(str(exc))
         return EXIT_USAGE
-    except OutputError as exc:  # a file could not be written: it names the path
+    except (OutputError, InputError) as exc:  # a file cannot be written or read: named
         err(str(exc))
         return EXIT_USAGE
     except SadslError as exc:

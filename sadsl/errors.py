@@ -15,6 +15,7 @@ __all__ = [
     "CompiledFileError",
     "Diagnostic",
     "FormulaTooLargeError",
+    "InputError",
     "NotApplicableError",
     "OutputError",
     "SadslError",
@@ -263,6 +264,22 @@ class OutputError(SadslError, OSError):
 
     def __reduce__(self) -> tuple[object, ...]:
         return (_restore, (type(self), self.diagnostics, {"path": self.path, "errno": self.errno}))
+
+
+class InputError(SadslError, OSError):
+    """A file cannot be read safely: not a regular file (I001) or larger than the input
+    limit (I002); ``path`` names it.  Also an :class:`OSError`; the CLI exits 2."""
+
+    def __init__(
+        self, diagnostics: list[Diagnostic] | tuple[Diagnostic, ...], *, path: str | None = None
+    ) -> None:
+        super().__init__(diagnostics)
+        self.path = path
+        self.filename = path
+        self.strerror = diagnostics[0].message if diagnostics else None
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_restore, (type(self), self.diagnostics, {"path": self.path}))
 
 
 class CompiledFileError(SadslError, ValueError):

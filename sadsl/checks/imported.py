@@ -14,6 +14,7 @@ from pathlib import Path
 from ..errors import SadslError
 from ..ir import AutomatonImport
 from ..regions import Region, RegionTooComplex, Space, region_of
+from ..support.inputs import input_limit, read_input
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_name
 from .formula import FormulaChecks
@@ -30,11 +31,7 @@ def read_hoa_file(spec_file: str | None) -> HoaReader:
 
     def read(path: str) -> tuple[str, str]:
         target = base / path
-        if target.exists() and not target.is_file():
-            raise OSError(f"{target} is not a regular file")
-        if target.exists() and target.stat().st_size > MAX_HOA_BYTES:
-            raise OSError(f"it is larger than {MAX_HOA_BYTES // 2**20} MiB")
-        data = target.read_bytes()
+        data = read_input(target, limit=min(MAX_HOA_BYTES, input_limit()))
         text = data.decode("utf-8")  # UnicodeDecodeError is a ValueError
         return text, str(target)
 

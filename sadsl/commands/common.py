@@ -105,10 +105,14 @@ def err(text: str) -> None:
 
 
 def read_spec_text(path: str) -> str:
+    from ..errors import InputError
+    from ..support.inputs import read_input
     from ..syntax import decode_source
 
     try:
-        data = Path(path).read_bytes()
+        data = read_input(path)
+    except InputError:
+        raise
     except OSError as exc:
         raise UsageError(f"sadsl: cannot read {path}: {exc.strerror or exc}") from None
     return decode_source(data, path)
@@ -156,8 +160,10 @@ def _toml_value(text: str) -> object:
     is not TOML (``gridworld``) is that string; None if it is neither."""
     import tomllib
 
+    from ..support.tomls import loads
+
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        return loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text if _BARE.fullmatch(text) else None
 

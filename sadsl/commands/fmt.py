@@ -61,7 +61,7 @@ def _run(args: argparse.Namespace) -> int:
         text = _expanded(source, path) if args.expand else format_source(source, path)
         if args.write:
             if text != source:
-                atomic_write_text(path, text)
+                atomic_write_text(path, text, replaces_input=True)
         elif args.check:
             if source != text:
                 err(f"{path}: not in canonical form (run 'sadsl fmt -w {path}')")

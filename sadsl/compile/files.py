@@ -25,11 +25,13 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..errors import CompiledFileError, Diagnostic, SourceFile, Span
+from ..errors import CompiledFileError, Diagnostic, InputError, SourceFile, Span
 from ..support.arguments import arg, check_choice, check_instance, check_path
+from ..support.inputs import read_input
 from ..support.outputs import (
     atomic_write_bytes,
     atomic_write_text,
+    check_not_input,
     is_stream,
     output_error,
     resolve_output,
@@ -125,6 +127,7 @@ def save(
     target = check_path(arg("CompiledSpec.save", "path"), path)
     check_choice(arg("CompiledSpec.save", "tables"), tables, TABLE_FORMATS)
     check_instance(arg("CompiledSpec.save", "compact"), compact, bool, "True or False")
+    check_not_input(target, resolve_output(target)[1])  # before the sidecar is written
     npz = tables == "npz" and compiled.dense
     data = compiled.to_dict(tables=not npz)
     written = []
@@ -167,7 +170,9 @@ def _read_sidecar(json_path: Path, record: Mapping[str, Any], shape: list[int]) 
         )
     side = Path(os.path.realpath(json_path)).parent / name
     try:
-        blob = side.read_bytes()
+        blob = read_input(side)
+    except InputError:
+        raise
     except OSError as exc:
         raise _problem(
             source,
@@ -218,7 +223,9 @@ def load(path: str | os.PathLike[str], *, max_table_bytes: int | None = None) ->
     p = check_path(arg("CompiledSpec.load", "path"), path)
     source = str(p)
     try:
-        blob = p.read_bytes()
+        blob = read_input(p)
+    except InputError:
+        raise
     except OSError as exc:
         raise _problem(
             source, "", "C001", f"cannot read {p}: {exc.strerror or exc}", "check the path"

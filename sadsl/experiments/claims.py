@@ -19,6 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ClaimsError, Diagnostic, SourceFile, Span
+from ..support.inputs import read_input
+from ..support.tomls import loads as toml_loads
 
 __all__ = ["KINDS", "Claim", "bundled_claims", "load_claims", "parse_claims"]
 
@@ -132,7 +134,7 @@ def parse_claims(
         diags.append(Diagnostic("error", code, msg, where.span(index, key), hint))
 
     try:
-        data = tomllib.loads(text)
+        data = toml_loads(text)
     except tomllib.TOMLDecodeError as exc:
         line, col = getattr(exc, "lineno", 1), getattr(exc, "colno", 1)
         span = Span(line, col, line, col + 1, where.source)
@@ -228,7 +230,7 @@ def load_claims(path: str | Path, *, methods: frozenset[str] | None = None) -> t
     """Read and validate a claims file (:class:`ClaimsError` lists every problem)."""
     p = Path(path)
     try:
-        text = p.read_bytes().decode("utf-8-sig")
+        text = read_input(p).decode("utf-8-sig")
     except OSError as exc:
         raise ClaimsError.single(
             "R001", f"cannot read claims file {path}: {exc.strerror or exc}"

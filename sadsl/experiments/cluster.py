@@ -21,6 +21,8 @@ from typing import Any
 
 from ..errors import SweepError
 from ..rl.tasks import Task
+from ..support.inputs import read_input
+from ..support.tomls import loads as toml_loads
 from .executors import ExecutorBackend
 from .plan import Job
 from .worker import execute
@@ -81,7 +83,7 @@ def read_cluster_config(path: str | Path, kind: str) -> ClusterConfig:
     """Read and check ``[cluster]`` of a TOML file for a dask-jobqueue ``kind`` (S011)."""
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8-sig"))
+        data = toml_loads(read_input(p).decode("utf-8-sig"))
     except OSError as exc:
         raise _bad(p, f"cannot read the cluster configuration: {exc.strerror or exc}") from None
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:

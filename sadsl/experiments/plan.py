@@ -22,6 +22,7 @@ from ..errors import ArgumentValueError, NotApplicableError, SweepError
 from ..rl.methods import get_method
 from ..rl.tasks import PAPER_TASKS, Task, find_task
 from ..rl.tasks.located import Override
+from ..support.inputs import read_input
 from ..support.outputs import atomic_write_text
 
 __all__ = [
@@ -106,7 +107,7 @@ def _file_sha(path: Path | None) -> str:
     if path is None:
         return ""
     try:
-        return _sha(path.read_bytes())
+        return _sha(read_input(path))
     except OSError:
         return ""
 
@@ -284,8 +285,8 @@ def read_plan(out_dir: str | Path) -> Plan:
     if not path.is_file():
         raise _unreadable(path, "does not exist")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        data = json.loads(read_input(path).decode("utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise _unreadable(path, f"cannot be read ({exc})") from None
     if not isinstance(data, dict) or data.get("format", LEGACY) not in (PLAN_FORMAT, LEGACY):
         raise _unreadable(path, f'is not a sweep plan (no "format": "{PLAN_FORMAT}")')

@@ -3,10 +3,14 @@
 The count is whatever the caller measures work in: episodes for one run, or the steps of
 work of :mod:`sadsl.experiments.work` for a sweep, so that the estimated time left is
 honest across runs of very different cost.
+
+Progress never costs the work it reports on: when its stream fails (``2>&1 | head -2``
+closes the pipe, a full disk), it stops printing and the run goes on.
 """
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 from typing import Any, TextIO
@@ -86,6 +90,16 @@ class Progress:
     def update(self, done: int, *, total: int | None = None, **status: float | str) -> None:
         if not self.enabled:
             return
+        try:
+            self._update(done, total, status)
+        except (OSError, ValueError):  # a closed pipe or stream: stop showing, keep working
+            self._silence()
+
+    def _silence(self) -> None:
+        self.enabled = False
+        self._bar = None
+
+    def _update(self, done: int, total: int | None, status: dict[str, float | str]) -> None:
         if total is not None and max(int(total), 1) != self.total:
             self._set_total(total)
             if self._bar is not None:
@@ -119,7 +133,8 @@ class Progress:
 
     def close(self) -> None:
         if self._bar is not None:
-            self._bar.close()
+            with contextlib.suppress(OSError, ValueError):
+                self._bar.close()
             self._bar = None
 
 

@@ -12,11 +12,14 @@
 * one of this process's open files (``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``,
   ``/proc/self/fd/N``): written to that file descriptor, so ``-o /dev/stdout >> log``
   appends to ``log`` as the shell asked, rather than replacing it;
-* anything else (a directory, a socket, a block device): refused.
+* anything else (a directory, a socket, a block device): refused;
+* a file this command has read (:func:`sadsl.support.inputs.track_inputs`: the same
+  file after links, hard links included): refused (O010), unless the caller means to
+  replace it (``sadsl fmt -w``).
 
 Every failure is an :class:`~sadsl.errors.OutputError` naming the path (a full disk, a
 read-only directory, ...), and the temporary file is removed on every exit path,
-including ``KeyboardInterrupt``.  Codes O001-O009: docs/errors.md.
+including ``KeyboardInterrupt``.  Codes O001-O010: docs/errors.md.
 """
 
 from __future__ import annotations
@@ -31,11 +34,13 @@ import tempfile
 from pathlib import Path
 
 from ..errors import Diagnostic, OutputError
+from .inputs import is_tracked_input
 
 __all__ = [
     "Data",
     "atomic_write_bytes",
     "atomic_write_text",
+    "check_not_input",
     "is_stream",
     "output_error",
     "resolve_output",
@@ -166,6 +171,17 @@ def resolve_output(path: str | Path) -> tuple[Path, os.stat_result | None]:
     raise _refuse(target, "O002", kind, "write to a regular file (or a FIFO, or /dev/null)")
 
 
+def check_not_input(path: str | Path, info: os.stat_result | None) -> None:
+    """Refuse (O010) to write over a file this command has read (an input)."""
+    if info is not None and stat.S_ISREG(info.st_mode) and is_tracked_input(info):
+        raise _refuse(
+            Path(path),
+            "O010",
+            "one of this command's inputs (the same file, through a link or not)",
+            "write the output to another file: writing it here would destroy the input",
+        )
+
+
 def is_stream(path: str | Path) -> bool:
     """Whether writing to ``path`` goes to a stream (one of our file descriptors, a
     character device, a FIFO) rather than to a file that can have a file beside it."""
@@ -175,11 +191,12 @@ def is_stream(path: str | Path) -> bool:
     return info is not None and not stat.S_ISREG(info.st_mode)
 
 
-def atomic_write_bytes(path: str | Path, data: Data) -> Path:
+def atomic_write_bytes(path: str | Path, data: Data, *, replaces_input: bool = False) -> Path:
     """Write ``data`` to ``path`` safely (see the module docstring); returns the file written.
 
     ``data`` is bytes, or any buffer, or a tuple of buffers written one after the other
     (a large array goes out without a copy: its header, then ``memoryview(array)``).
+    ``replaces_input``: the file may be one this command read (``fmt -w``).
     Raises :class:`~sadsl.errors.OutputError` (also an ``OSError``) naming the path.
     """
     fd = _own_fd(Path(path))
@@ -187,6 +204,8 @@ def atomic_write_bytes(path: str | Path, data: Data) -> Path:
         _write_fd(Path(path), fd, data)
         return Path(path)
     target, info = resolve_output(path)
+    if not replaces_input:
+        check_not_input(path, info)
     if info is not None and not stat.S_ISREG(info.st_mode):
         _write_stream(target, data)
         return target
@@ -273,6 +292,6 @@ def _mode_for(info: os.stat_result | None) -> int:
     return 0o666 & ~umask
 
 
-def atomic_write_text(path: str | Path, text: str) -> Path:
+def atomic_write_text(path: str | Path, text: str, *, replaces_input: bool = False) -> Path:
     """:func:`atomic_write_bytes` of ``text`` encoded as UTF-8."""
-    return atomic_write_bytes(path, text.encode("utf-8"))
+    return atomic_write_bytes(path, text.encode("utf-8"), replaces_input=replaces_input)

@@ -185,5 +185,6 @@ def decode_source(data: bytes, filename: str) -> str:
 
 def load(path: str | Path) -> Spec:
     """Read and parse a spec file (no semantic checks)."""
-    p = Path(path)
-    return parse(decode_source(p.read_bytes(), str(path)), str(path))
+    from ..support.inputs import read_input
+
+    return parse(decode_source(read_input(path), str(path)), str(path))

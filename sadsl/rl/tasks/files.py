@@ -15,8 +15,10 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from ...errors import Diagnostic, SadslError, Span, TaskError
+from ...errors import Diagnostic, InputError, SadslError, Span, TaskError
 from ...ir import Spec
+from ...support.inputs import read_input
+from ...support.tomls import loads as toml_loads
 from ...support.values import HORIZON, collect
 from ..envs import env_types
 from ..envs.mdp import FiniteMDP
@@ -48,7 +50,9 @@ def read_task(
     :class:`TaskError` listing every problem."""
     p = Path(path)
     try:
-        data = p.read_bytes()
+        data = read_input(p)
+    except InputError:
+        raise
     except OSError as exc:
         raise TaskError.single(
             "T001", f"cannot read task file {path}: {exc.strerror or exc}"
@@ -141,7 +145,7 @@ def parse_task(
 
 def _toml(text: str, where: Located) -> dict[str, Any]:
     try:
-        return tomllib.loads(text.removeprefix("\ufeff"))
+        return toml_loads(text.removeprefix("\ufeff"))
     except tomllib.TOMLDecodeError as exc:
         m = re.search(r"line (\d+), column (\d+)", str(exc))
         line, col = (int(m.group(1)), int(m.group(2))) if m else (1, 1)

@@ -1,0 +1,227 @@
+"""The hostile-input corpus, third round (issue 28): files, sizes, pipes and limits.
+
+Each case is an input with its exact outcome: a coded error and the exit status, the files
+left as they were, or the right result.  Limits are tested with small values (the
+``SADSL_MAX_INPUT_BYTES`` variable, small ``num_envs`` estimates), never by allocating.
+The Gymnasium cases are in tests/test_hostile_gym.py, the slow-input cases (quadratic
+algorithms made linear) in tests/test_hostile_time.py.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import sadsl
+from sadsl.cli import main
+from sadsl.compile import CompiledSpec, compile_spec
+from sadsl.errors import InputError, OutputError, TaskError
+from sadsl.support.inputs import read_input, track_inputs
+from sadsl.support.outputs import atomic_write_text
+
+ROOT = Path(__file__).resolve().parents[1]
+SPECS = ROOT / "specs"
+
+
+@pytest.fixture
+def seq(tmp_path: Path) -> Path:
+    p = tmp_path / "seq.sa"
+    shutil.copy(SPECS / "sequential.sa", p)
+    return p
+
+
+def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    code = main(argv)
+    return code, capsys.readouterr().err
+
+
+# -- an output that is one of the inputs (O010): nothing is changed ----------------------------
+
+
+@pytest.mark.parametrize("command", ["compile", "export", "viz"])
+@pytest.mark.parametrize("how", ["same", "symlink", "hardlink"])
+def test_output_that_is_the_input_is_refused(
+    command: str, how: str, seq: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    if command == "viz":  # viz writes .dot (a spec may have any name)
+        seq = seq.rename(seq.with_suffix(".dot"))
+    before = seq.read_bytes()
+    out = seq.with_name("out.dot" if command == "viz" else "out.sa")
+    if how == "same":
+        out = seq
+    elif how == "symlink":
+        out.symlink_to(seq.name)
+    else:
+        os.link(seq, out)
+    code, err = run([command, str(seq), "-o", str(out)], capsys)
+    assert (code, err.count("[O010]")) == (2, 1), err
+    assert "one of this command's inputs" in err
+    assert seq.read_bytes() == before
+    assert sorted(p.name for p in seq.parent.iterdir()) == sorted({seq.name, out.name})
+
+
+def test_npz_output_that_is_the_input_writes_no_sidecar(
+    seq: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    before = seq.read_bytes()
+    code, err = run(
+        ["compile", str(seq), "--dense", "yes", "--tables", "npz", "-o", str(seq)], capsys
+    )
+    assert (code, "[O010]" in err) == (2, True), err
+    assert seq.read_bytes() == before
+    assert not seq.with_suffix(".npz").exists()
+
+
+def test_fmt_write_still_rewrites_its_input(seq: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    seq.write_text(seq.read_text() + "\n\n\n")
+    assert run(["fmt", "-w", str(seq)], capsys)[0] == 0
+    assert seq.read_text() == (SPECS / "sequential.sa").read_text()
+
+
+def test_a_compiled_input_is_not_replaced(seq: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = seq.with_suffix(".json")
+    assert run(["compile", str(seq), "-o", str(out)], capsys)[0] == 0
+    # the HOA import reads a file too: an export over the imported file is refused
+    hoa = seq.with_name("a.hoa")
+    assert run(["export", str(seq), "-o", str(hoa)], capsys)[0] == 0
+    importer = seq.with_name("imp.sa")
+    importer.write_text(
+        'var x : int[0, 9]\nregion A = x > 5\nautomaton from "a.hoa" with\n  "A" = A\n'
+    )
+    before = hoa.read_bytes()
+    code, err = run(["export", str(importer), "-o", str(hoa)], capsys)
+    if code == 0:  # the importer's syntax differs: at least the file must be unchanged
+        pytest.fail(f"export over its own import succeeded: {err}")
+    assert hoa.read_bytes() == before
+
+
+def test_outside_the_cli_nothing_is_tracked(seq: Path) -> None:
+    read_input(seq)
+    atomic_write_text(seq, "x")  # a library user may read and rewrite a file
+    assert seq.read_text() == "x"
+    with track_inputs():
+        read_input(seq)
+        with pytest.raises(OutputError) as info:
+            atomic_write_text(seq, "y")
+    assert info.value.diagnostics[0].code == "O010"
+
+
+# -- unbounded reads (I001, I002) ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom"])
+@pytest.mark.parametrize(
+    ("argv", "rc"), [(["check"], 1), (["fmt"], 2), (["compile"], 2), (["export"], 2)]
+)
+def test_devices_are_refused_before_reading(
+    device: str, argv: list[str], rc: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, err = run([*argv, device], capsys)
+    assert (code, err.count("[I001]")) == (rc, 1), err
+    assert f"cannot read {device}: it is a character device, not a regular file" in err
+
+
+def test_a_fifo_is_refused_without_waiting(tmp_path: Path) -> None:
+    fifo = tmp_path / "f.sa"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError) as info:
+        sadsl.load(fifo)
+    assert info.value.diagnostics[0].code == "I001"
+    assert "a named pipe" in info.value.diagnostics[0].message
+
+
+def test_a_large_sparse_file_is_refused_by_its_size(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    big = tmp_path / "big.sa"
+    with open(big, "wb") as fh:
+        fh.truncate(5 * 2**30)  # sparse: no disk space used
+    code, err = run(["compile", str(big)], capsys)
+    assert (code, err.count("[I002]")) == (2, 1), err
+    assert "it is 5.00 GiB, more than the input limit of 256 MiB" in err
+
+
+def test_the_input_limit_is_configurable(
+    seq: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("SADSL_MAX_INPUT_BYTES", "100")
+    code, err = run(["compile", str(seq)], capsys)
+    assert (code, "[I002]" in err, "input limit of 100 B" in err) == (2, True, True), err
+    monkeypatch.setenv("SADSL_MAX_INPUT_BYTES", "1M")
+    assert run(["compile", str(seq)], capsys)[0] == 0
+
+
+def test_compiled_file_and_sidecar_devices(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as info:
+        CompiledSpec.load("/dev/zero")
+    assert info.value.diagnostics[0].code == "I001"
+    compiled = compile_spec(sadsl.load(SPECS / "sequential.sa"), dense=True)
+    out = tmp_path / "c.json"
+    compiled.save(out, tables="npz")
+    side = tmp_path / "c.npz"
+    side.unlink()
+    side.symlink_to("/dev/zero")
+    with pytest.raises(InputError) as info:
+        CompiledSpec.load(out)
+    assert info.value.diagnostics[0].code == "I001"
+
+
+def test_a_task_file_that_is_a_device(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = run(["solve", "/dev/zero"], capsys)
+    assert (code, "no task file '/dev/zero'" in err) == (2, True), err
+    with pytest.raises(TaskError) as info:
+        sadsl.load_task("/dev/zero")
+    assert info.value.diagnostics[0].code == "T001"
+    link = tmp_path / "t.toml"
+    link.symlink_to("/dev/zero")
+    with pytest.raises(InputError) as info2:
+        sadsl.load_task(link)
+    assert info2.value.diagnostics[0].code == "I001"
+
+
+# -- deep nesting in TOML --------------------------------------------------------------------
+
+
+def test_a_task_file_nested_5000_deep(tmp_path: Path) -> None:
+    p = tmp_path / "deep.toml"
+    p.write_text("[task]\nname = " + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(TaskError) as info:
+        sadsl.load_task(p)
+    d = info.value.diagnostics[0]
+    assert d.code == "T001"
+    assert "nested more than 100 deep" in d.message
+    assert d.span is not None and (d.span.line, d.span.column) == (2, 108)
+
+
+def test_an_override_nested_5000_deep(capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = run(["solve", "reach", "--set", "env.slip=" + "[" * 5000 + "]" * 5000], capsys)
+    assert code == 2 and "Traceback" not in err, err
+
+
+# -- progress output never costs the run ----------------------------------------------------
+
+
+def test_a_closed_stderr_does_not_kill_training(tmp_path: Path) -> None:
+    """``sadsl train ... 2>&1 | head -2``: the run is still written."""
+    script = (
+        "import sys; sys.argv = ['sadsl'] + sys.argv[1:]; "
+        "from sadsl.cli import main; raise SystemExit(main())"
+    )
+    argv = [sys.executable, "-c", script, "train", "reach", "--episodes", "200"]
+    argv += ["--out", str(tmp_path), "--set", "train.eval_every=10"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=tmp_path)
+    assert proc.stdout is not None
+    proc.stdout.readline()
+    proc.stdout.close()  # as head does after its lines
+    rc = proc.wait(timeout=120)
+    assert rc in (0, 141)
+    assert sorted(p.name for p in (tmp_path / "reach__symbolic__0").iterdir()) == [
+        "curve.csv",
+        "q.npy",
+        "run.json",
+    ]
