@@ -179,9 +179,15 @@ def test_a_task_file_that_is_a_device(tmp_path: Path, capsys: pytest.CaptureFixt
     assert info.value.diagnostics[0].code == "T001"
     link = tmp_path / "t.toml"
     link.symlink_to("/dev/zero")
-    with pytest.raises(InputError) as info2:
+    with pytest.raises(TaskError) as info2:
         sadsl.load_task(link)
-    assert info2.value.diagnostics[0].code == "I001"
+    assert info2.value.diagnostics[0].code == "T001"
+    task = tmp_path / "z.toml"
+    task.write_text((SPECS / "reach.toml").read_text().replace('"reach.sa"', '"/dev/zero"'))
+    with pytest.raises(TaskError) as info3:
+        sadsl.load_task(task)
+    d = info3.value.diagnostics[0]
+    assert (d.code, d.span is not None and d.span.line) == ("T006", 4)
 
 
 # -- deep nesting in TOML --------------------------------------------------------------------
