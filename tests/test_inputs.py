@@ -103,7 +103,12 @@ CORPUS = [
         "T005",
         "[train] reward_scale: must be a finite number, got inf",
     ),
-    ("discount = 1.0", "kappa = -1", "T005", "[train] kappa: must be >= 0, got -1"),
+    (
+        "discount = 1.0",
+        "kappa = -1",
+        "T005",
+        "[train] kappa: must be between 0 and 1000000000000, got -1",
+    ),
     ("discount = 1.0", "beta = nan", "T005", "[train] beta: must be a finite number, got nan"),
     (
         "discount = 1.0",

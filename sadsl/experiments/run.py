@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import TaskError
 from ..rl.learners import TIE_POOL, solve_product
 from ..rl.learners.factory import make_learner
 from ..rl.learners.qlearning import ENGINES
@@ -196,6 +197,7 @@ def train(
         pool = eval_rng.random(TIE_POOL)
         u = eval_rng.random((cfg.eval_rollouts, learner.horizon))
         us = eval_rng.random(cfg.eval_rollouts) if starts else None
+        _check_finite(learner, task.name, done)
         t0 = clock()
         learner.checkpoint(pool)
         successes = learner.sampled(u, us)
@@ -220,6 +222,24 @@ def train(
     if task.overrides:  # the keys set from outside the task file (--set, load_task(...))
         record.extra["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
     return record
+
+
+def _check_finite(learner: object, task: str, done: int) -> None:
+    """T022 when the Q table holds NaN or +-inf: no number is reported from it (a reward
+    constant set past what float64 holds, through TrainConfig directly)."""
+    caches = getattr(getattr(learner, "learner", None), "caches", None)
+    if caches is None:  # the tau-MDP clips its rewards: its values stay finite
+        return
+    q = np.asarray(caches()[0], dtype=np.float64)
+    bad = int(q.size - np.count_nonzero(np.isfinite(q)))
+    if bad:
+        raise TaskError.single(
+            "T022",
+            f"{task}: after {done:,} episodes the Q table holds {bad:,} value(s) that are not "
+            "finite (NaN or +-inf): the rewards overflow float64, so no acceptance is reported",
+            None,
+            "lower reward_scale, d_max, kappa or q_init (each is at most 1e12 in a task file)",
+        )
 
 
 def _checked(

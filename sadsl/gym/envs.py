@@ -19,7 +19,7 @@ with the same keywords.  Every object here is picklable (no closures).
 
 from __future__ import annotations
 
-import functools
+import os
 from pathlib import Path
 from typing import Any, Literal
 
@@ -133,10 +133,18 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
         self._start_cum = np.cumsum(mdp.start[mdp.start_states]).tolist()
         self.state = self._starts[0]
         self._picture: Picture | None = None
+        self._closed = False
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[StateObs, dict[str, Any]]:
+        self._check_open("reset")
+        if options:
+            raise fail(
+                "G019",
+                f"reset takes no options, got {options!r}",
+                "the start states are the MDP's: change them in the task file",
+            )
         super().reset(seed=seed)
         if len(self._starts) == 1:
             self.state = self._starts[0]
@@ -144,9 +152,23 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
             self.state = self._starts[_pick(self._start_cum, float(self.np_random.random()))]
         return self._obs(), {}
 
+    def close(self) -> None:
+        """Release the picture; ``step`` and ``reset`` then refuse (G022)."""
+        self._picture = None
+        self._closed = True
+
+    def _check_open(self, what: str) -> None:
+        if getattr(self, "_closed", False):
+            raise fail("G022", f"{what}() after close()", "make a new env")
+
     def step(self, action: np.int64 | int) -> tuple[StateObs, float, bool, bool, dict[str, Any]]:
+        self._check_open("step")
         if not self.action_space.contains(action):
-            raise ValueError(f"action {action!r} is not in {self.action_space}")
+            raise fail(
+                "G019",
+                f"action {action!r} is not in {self.action_space}",
+                f"pass an integer in 0..{self.mdp.n_actions - 1}",
+            )
         cum = self._cum[self.state][int(action)]
         k = _pick(cum, float(self.np_random.random()))
         self.state = self._succ[self.state][int(action)][k]
@@ -212,9 +234,44 @@ class GridWorldEnv(FiniteMDPEnv):
 # -- the paper's tasks ----------------------------------------------------------------------
 
 
-@functools.cache
-def _load(path: str, slip: float | None = None) -> Task:
-    return load_task(path, {} if slip is None else {"env.slip": slip})
+_Stamp = tuple[tuple[int, int, int] | None, ...]
+_TASKS: dict[tuple[str, type, object], tuple[_Stamp, Task]] = {}
+
+
+def _stamp(*paths: Path | None) -> _Stamp:
+    """What tells an edited file from the one loaded: inode, size, modification time."""
+    out: list[tuple[int, int, int] | None] = []
+    for p in paths:
+        try:
+            info = os.stat(p) if p is not None else None
+        except OSError:
+            info = None
+        out.append(None if info is None else (info.st_ino, info.st_size, info.st_mtime_ns))
+    return tuple(out)
+
+
+def _load(path: str, slip: object = None) -> Task:
+    """The task of ``path`` (with ``slip``), loaded again when its task file or spec file
+    changed on disk; the key tells ``slip=True`` from ``slip=1.0`` (only the latter is a
+    slip: the task file's check refuses a bool)."""
+    key = (path, type(slip), slip)
+    cached = _TASKS.get(key)
+    if cached is not None and cached[0] == _stamp(cached[1].path, cached[1].spec_path):
+        return cached[1]
+    task = load_task(path, {} if slip is None else {"env.slip": slip})
+    _TASKS[key] = (_stamp(task.path, task.spec_path), task)
+    return task
+
+
+def _task_path(task: object) -> str:
+    """``task=`` as the path of a task file (G020 for anything but a name or a path)."""
+    if not isinstance(task, str | os.PathLike):
+        raise fail(
+            "G020",
+            f"task must be a bundled task's name or a path to a task file, got {task!r}",
+            "e.g. task='sequential' or task='specs/sequential.toml'",
+        )
+    return str(find_task(os.fspath(task)))
 
 
 class TaskEnv(FiniteMDPEnv):
@@ -247,7 +304,7 @@ class TaskEnv(FiniteMDPEnv):
             listed = ", ".join(repr(n) for n in names)
             raise fail("G014", f"unknown reward {reward!r}", f"use one of {listed}")
         check_observe_time(observe_time, check_timeout(timeout))
-        loaded = _load(str(find_task(task)), slip)
+        loaded = _load(_task_path(task), slip)
         super().__init__(loaded.mdp, observation=observation, render_mode=render_mode)
         self.task = loaded
         self.compiled = loaded.compiled

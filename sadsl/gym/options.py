@@ -17,19 +17,26 @@ import numbers
 from collections.abc import Iterable
 from typing import Literal
 
+import numpy as np
+
 from ..errors import Diagnostic, SadslError
+from ..support.sizes import format_bytes
+from ..support.values import collect_flag
 
 __all__ = [
     "RENDER_MODES",
     "TIMEOUTS",
+    "VECTOR_MEMORY_LIMIT",
     "GymArgumentError",
     "Timeout",
+    "check_flag",
     "check_gamma",
     "check_horizon",
     "check_num_envs",
     "check_observe_time",
     "check_render_mode",
     "check_timeout",
+    "check_vector_memory",
     "fail",
     "unknown_keywords",
 ]
@@ -136,6 +143,43 @@ def check_render_mode(render_mode: object, allowed: tuple[str, ...] = RENDER_MOD
             "'ansi' returns the same as text",
         )
     return render_mode
+
+
+class _Flag:
+    """The numeric layer's reporter (:func:`~sadsl.support.values.collect_flag`) as G021."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def add(self, code: str, key: str | None, message: str, hint: str | None = None) -> None:
+        raise fail("G021", f"{self.name} {message}", hint)
+
+
+def check_flag(name: str, value: object) -> bool:
+    """``True`` or ``False`` (a numpy bool too), as in task files: ``"no"`` is not a
+    boolean (G021)."""
+    if isinstance(value, np.bool_):
+        return bool(value)
+    out = collect_flag(_Flag(name), name, value)
+    assert out is not None
+    return out
+
+
+#: The largest estimate of a vector env's own arrays that it accepts (2 GiB).
+VECTOR_MEMORY_LIMIT = 2 * 2**30
+_PER_COPY = 256 * 8 + 4 * 8 + 1 + 64  # its block of uniforms, s/q/t/used, flag, Generator
+
+
+def check_vector_memory(num_envs: int, limit: int = VECTOR_MEMORY_LIMIT) -> None:
+    """G023 before allocating, if ``num_envs`` copies would need more than ``limit``."""
+    need = num_envs * _PER_COPY
+    if need > limit:
+        raise fail(
+            "G023",
+            f"{num_envs:,} copies would need about {format_bytes(need)} "
+            f"({_PER_COPY} bytes each), more than the limit of {format_bytes(limit)}",
+            "use fewer copies (num_envs)",
+        )
 
 
 def check_num_envs(num_envs: object) -> int:

@@ -40,7 +40,7 @@ from ..compile import CompiledSpec
 from ..errors import Diagnostic
 from ..rl.methods import Potentials, get_method, methods, shaped_reward
 from ..rl.tasks import TrainConfig
-from ..support.values import NON_NEGATIVE, PROBABILITY, collect
+from ..support.values import MAGNITUDE, PROBABILITY, collect
 from .options import GymArgumentError
 
 __all__ = ["DEFAULTS", "FailurePotential", "Shaping", "shaping_method_names"]
@@ -101,10 +101,10 @@ class Shaping:
                 f'failure_potential must be "zero" or "reject", got {train.failure_potential!r}'
             )
         for key, bounds in (
-            ("d_max", NON_NEGATIVE),
-            ("reward_scale", NON_NEGATIVE),
+            ("d_max", MAGNITUDE),
+            ("reward_scale", MAGNITUDE),
             ("discount", PROBABILITY),
-            ("kappa", NON_NEGATIVE),
+            ("kappa", MAGNITUDE),
         ):  # the task files' numeric layer (sadsl.support.values): NaN and inf refused
             name = "gamma" if key == "discount" else key
             collect(_Messages(problems, name), key, getattr(train, key), bounds)

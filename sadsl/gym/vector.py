@@ -34,6 +34,7 @@ from .options import (
     check_horizon,
     check_num_envs,
     check_render_mode,
+    check_vector_memory,
     fail,
     unknown_keywords,
 )
@@ -65,6 +66,7 @@ class SpecVectorEnv(VectorEnv[Any, Any, Any]):
         **wrapper_kwargs: Any,
     ) -> None:
         self.num_envs = check_num_envs(num_envs)
+        check_vector_memory(self.num_envs)
         check_horizon(horizon, None, None)
         base = FiniteMDPEnv(mdp, observation=observation)  # type: ignore[arg-type]
         valuation = SpecValuation(base, compiled.variables)
@@ -146,6 +148,8 @@ class SpecVectorEnv(VectorEnv[Any, Any, Any]):
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:
         """Reset every copy (``seed``: an int seeds copy i with seed + i, or one per copy)."""
+        if self.closed:
+            raise fail("G022", "reset() after close()", "make a new env")
         if options:
             raise fail("G019", f"SpecVectorEnv.reset takes no options, got {options!r}")
         if seed is not None:
@@ -164,7 +168,9 @@ class SpecVectorEnv(VectorEnv[Any, Any, Any]):
 
     def step(self, actions: Any) -> tuple[Any, Any, Any, Any, dict[str, Any]]:
         """One step of every copy; a copy that ended last step resets instead (NEXT_STEP)."""
-        a = np.asarray(actions, dtype=np.int64).reshape(self.num_envs)
+        if self.closed:
+            raise fail("G022", "step() after close()", "make a new env")
+        a = _actions(actions, self.num_envs)
         if (a < 0).any() or (a >= self.mdp.n_actions).any():
             raise fail("G019", f"actions must be in 0..{self.mdp.n_actions - 1}, got {a.tolist()}")
         resetting = np.flatnonzero(self._autoreset)
@@ -247,6 +253,26 @@ class SpecVectorEnv(VectorEnv[Any, Any, Any]):
             accepted[reset] = q[reset] == self.compiled.accepting
             infos["accepted_at_reset"], infos["_accepted_at_reset"] = accepted, mask
         return infos
+
+
+def _actions(actions: Any, n: int) -> NDArray[np.int64]:
+    """``actions`` as ``n`` integers (G019: None, floats, a wrong count), as the single
+    env's ``Discrete`` space refuses ``2.5``."""
+    a = np.asarray(actions) if actions is not None else None
+    if a is None or a.dtype.kind not in "iu":
+        kind = "None" if a is None else f"an array of {a.dtype}"
+        raise fail(
+            "G019",
+            f"actions must be {n} integers, got {kind}",
+            "pass one integer action per copy, e.g. env.action_space.sample()",
+        )
+    if a.shape != (n,):
+        raise fail(
+            "G019",
+            f"actions must be {n} integers (shape ({n},)), got shape {a.shape}",
+            "pass one integer action per copy, e.g. env.action_space.sample()",
+        )
+    return a.astype(np.int64, copy=False)
 
 
 class TaskVectorEnv(SpecVectorEnv):

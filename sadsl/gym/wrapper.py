@@ -39,6 +39,7 @@ from ..compile import CompiledSpec, compile_spec
 from ..ir import Spec
 from .options import (
     Timeout,
+    check_flag,
     check_gamma,
     check_horizon,
     check_observe_time,
@@ -183,7 +184,7 @@ class SpecWrapper(
             failure_potential=failure_potential,  # type: ignore[arg-type]
         )
         self.shaping = Shaping.of(self.compiled, reward, objective)
-        self.terminate_on_reject = bool(terminate_on_reject)
+        self.terminate_on_reject = check_flag("terminate_on_reject", terminate_on_reject)
         self.valuation = self._valuation_fn(env, valuation)
         self._reader = Reader(self.compiled)
         c = self.compiled
@@ -192,7 +193,7 @@ class SpecWrapper(
             self._phi: list[float] | None = c.potential.reshape(-1).tolist()
         else:
             self._next = self._phi = None
-        self.flatten = bool(flatten)
+        self.flatten = check_flag("flatten", flatten)
         inner = env.observation_space
         n_times = self.horizon + 1 if self.observe_time and self.horizon is not None else 1
         self._n_times = n_times

@@ -31,8 +31,10 @@ __all__ = [
     "EPISODES",
     "FINITE",
     "HORIZON",
+    "MAGNITUDE",
     "MAX_EPISODES",
     "MAX_HORIZON",
+    "MAX_MAGNITUDE",
     "NON_NEGATIVE",
     "NON_NEGATIVE_INT",
     "POSITIVE_INT",
@@ -51,6 +53,10 @@ __all__ = [
 MAX_HORIZON = 1_000_000
 #: The largest training budget in episodes.
 MAX_EPISODES = 1_000_000_000
+#: The largest magnitude of a reward constant (d_max, reward_scale, kappa, beta, q_init):
+#: rewards, potentials and Q values summed over up to MAX_HORIZON steps stay far from the
+#: float64 overflow at 1.8e308 (1e308 passed as a scale made Q inf and NaN).
+MAX_MAGNITUDE = 1e12
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,6 +69,12 @@ class Bounds:
     lo_open: bool = False
     hi_open: bool = False
     integer: bool = False
+
+    @classmethod
+    def real(cls, lo: float | None = None, hi: float | None = None) -> Bounds:
+        """A real number in ``[lo, hi]``, an unset bound being +-:data:`MAX_MAGNITUDE` (the
+        arithmetic's range: every number of a task file has one)."""
+        return cls(-MAX_MAGNITUDE if lo is None else lo, MAX_MAGNITUDE if hi is None else hi)
 
     def check(self, a: Arg, value: object) -> Any:
         """``value`` as an ``int`` (``integer``) or a ``float``; raises as ``a`` says."""
@@ -80,6 +92,8 @@ class Bounds:
 
 FINITE = Bounds()
 NON_NEGATIVE = Bounds(lo=0)
+#: A reward constant: non-negative and at most MAX_MAGNITUDE.
+MAGNITUDE = Bounds(lo=0, hi=MAX_MAGNITUDE)
 PROBABILITY = Bounds(lo=0, hi=1)
 STEP_SIZE = Bounds(lo=0, hi=1, lo_open=True)  # a learning rate: (0, 1]
 POSITIVE_INT = Bounds(lo=1, integer=True)

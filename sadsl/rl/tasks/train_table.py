@@ -74,7 +74,7 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
 
     def number(key: str, lo: float | None = None, hi: float | None = None) -> None:
         if key in t:
-            v = collect(section, key, t[key], Bounds(lo, hi))
+            v = collect(section, key, t[key], Bounds.real(lo, hi))
             if v is not None:
                 vals[key] = v
 

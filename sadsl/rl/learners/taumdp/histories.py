@@ -112,7 +112,7 @@ class TauMDP:
         """The reward of complete windows ``[m, tau]`` of states (oldest first)."""
         rho = robustness_signal(self.shape.phi, self.values[windows], self.names, self.regions)
         sign = 1.0 if self.shape.op == "F" else -1.0
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):  # +-inf is clipped below
             e = sign * self.beta * (rho[:, 0] - self.reward_ref)
         e = np.clip(np.nan_to_num(e, nan=0.0), -CLIP, CLIP)
         out: NDArray[np.float64] = sign * np.exp(e)
