@@ -17,14 +17,40 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import TypeAlias
 
-__all__ = ["MAX_BOXES", "Box", "Interval", "Num", "RegionTooComplex"]
+__all__ = [
+    "MAX_BOXES",
+    "MAX_BOX_WORK",
+    "Box",
+    "Interval",
+    "Num",
+    "RegionTooComplex",
+    "meet_sweep",
+    "too_much_work",
+]
 
 Num: TypeAlias = int | Fraction
 MAX_BOXES = 20_000
+#: The most box comparisons one intersection or subtraction of regions over several
+#: variables may make (it is quadratic there; over one variable it sorts and sweeps).
+MAX_BOX_WORK = 2_000_000  # about 20 s of comparisons
 
 
 class RegionTooComplex(ValueError):
-    """A predicate needs more than MAX_BOXES boxes (e.g. a huge checkerboard of ``!=``)."""
+    """A predicate needs more than MAX_BOXES boxes (e.g. a huge checkerboard of ``!=``):
+    ``code`` E501; or more than MAX_BOX_WORK comparisons of boxes: ``code`` E502."""
+
+    def __init__(self, message: str, code: str = "E501") -> None:
+        super().__init__(message)
+        self.code = code
+
+
+def too_much_work(work: int) -> RegionTooComplex:
+    """E502: ``work`` box comparisons are more than MAX_BOX_WORK."""
+    return RegionTooComplex(
+        f"combining its regions needs {work:,} comparisons of boxes, more than the limit "
+        f"of {MAX_BOX_WORK:,}",
+        "E502",
+    )
 
 
 def _num(value: Num | Fraction) -> Num:
@@ -238,10 +264,16 @@ def _subtract_many(
     the remaining cut boxes that meet *them*, so a box is compared with the cut boxes
     near it instead of all of them.  Raises RegionTooComplex beyond MAX_BOXES boxes.
     """
+    if len(kinds) == 1:
+        return _subtract_sweep(boxes, cut, kinds[0])
     out: dict[Box, None] = {}
+    work = 0
     for r in boxes:
+        work += len(cut)
         stack: list[tuple[Box, list[Box]]] = [(r, [g for g in cut if _boxes_meet(r, g)])]
         while stack:
+            if work > MAX_BOX_WORK:
+                raise too_much_work(work)
             piece, near = stack.pop()
             if not near:
                 if not _box_empty(piece):
@@ -251,5 +283,68 @@ def _subtract_many(
                 continue
             g, rest = near[0], near[1:]
             for part in reversed(_box_minus(piece, g, kinds)):
+                work += len(rest)
                 stack.append((part, [h for h in rest if _boxes_meet(part, h)]))
     return _simplify(list(out), kinds)
+
+
+# -- one variable: sort and sweep ------------------------------------------------------------
+
+
+def _lower(i: Interval) -> tuple[Num, bool]:
+    return (i.lo, i.lo_open)  # a closed end starts before an open one at the same value
+
+
+def _union_1d(boxes: Sequence[Box], kind: str) -> list[Interval]:
+    """The union of one-variable boxes as sorted, disjoint, non-touching intervals."""
+    out: list[Interval] = []
+    for i in sorted((b[0] for b in boxes if not b[0].empty), key=_lower):
+        if out:
+            joined = _adjacent(out[-1], i, kind)
+            if joined is not None:
+                out[-1] = joined
+                continue
+        out.append(i)
+    return out
+
+
+def _subtract_sweep(boxes: Sequence[Box], cut: Sequence[Box], kind: str) -> tuple[Box, ...]:
+    """``boxes - cut`` over one variable in O(n log n): both sorted and merged, then one
+    sweep (a region of 2,000 intervals took a minute with the quadratic loop)."""
+    a, b = _union_1d(boxes, kind), _union_1d(cut, kind)
+    out: list[Box] = []
+    j = 0
+    for piece in a:
+        cur: Interval | None = piece
+        while j < len(b) and b[j].hi <= piece.lo and not _boxes_meet((b[j],), (piece,)):
+            j += 1  # b[j] lies below this piece, hence below every later one
+        k = j
+        while cur is not None and k < len(b) and _boxes_meet((cur,), (b[k],)):
+            below = _below(cur, b[k], kind)
+            if not below.empty:
+                out.append((below,))
+            above = _above(cur, b[k], kind)
+            cur = None if above.empty else above
+            k += 1
+        if cur is not None:
+            out.append((cur,))
+    if len(out) > MAX_BOXES:
+        raise RegionTooComplex(f"region needs more than {MAX_BOXES} boxes")
+    return tuple(out)
+
+
+def meet_sweep(boxes: Sequence[Box], other: Sequence[Box], kind: str) -> tuple[Box, ...]:
+    """The intersection of two unions of one-variable boxes in O(n log n)."""
+    a, b = _union_1d(boxes, kind), _union_1d(other, kind)
+    out: list[Box] = []
+    i = j = 0
+    while i < len(a) and j < len(b):
+        m = a[i].meet(b[j])
+        if not m.empty:
+            out.append((m,))
+        # drop the interval that ends first: it meets nothing further on
+        if (a[i].hi, not a[i].hi_open) <= (b[j].hi, not b[j].hi_open):
+            i += 1
+        else:
+            j += 1
+    return tuple(out)

@@ -29,12 +29,15 @@ from .boxes import (
     Box,
     Interval,
     Num,
+    MAX_BOX_WORK,
     RegionTooComplex,
     _box_meet,
     _box_minus,
     _num,
     _simplify,
     _subtract_many,
+    meet_sweep,
+    too_much_work,
 )
 from .ir import (
     And,
@@ -160,6 +163,12 @@ class Region:
         return self.space.kinds
 
     def __and__(self, other: Region) -> Region:
+        work = len(self.boxes) * len(other.boxes)
+        kinds = self._kinds()
+        if work > _SEQUENTIAL_WORK and len(kinds) == 1:  # one variable: sort and sweep
+            return Region(self.space, meet_sweep(self.boxes, other.boxes, kinds[0]))
+        if work > MAX_BOX_WORK:
+            raise too_much_work(work)
         out = []
         for a in self.boxes:
             for b in other.boxes:

@@ -233,7 +233,7 @@ class AutomatonChecks(DeclarationChecks):
                 None if current is None else (getattr(current.guard, "span", None) or current.span)
             )
             self.error(
-                "E501",
+                err.code,
                 f"a guard is too complex: {err}",
                 span or auto.span,
                 "split the guard into simpler regions",

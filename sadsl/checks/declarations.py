@@ -271,7 +271,7 @@ class DeclarationChecks(CheckerBase):
                 env[name] = region_of(expr, space, env)
             except RegionTooComplex as err:
                 self.error(
-                    "E501",
+                    err.code,
                     f"region {_q(name)} is too complex: {err}",
                     expr.span,
                     "split it into simpler regions or use fewer '!=' constraints",

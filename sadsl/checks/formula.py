@@ -44,7 +44,7 @@ class FormulaChecks(AutomatonChecks):
             return None
         except RegionTooComplex as err:
             self.error(
-                "E501",
+                err.code,
                 f"the formula's regions are too complex: {err}",
                 f.span,
                 "split them into simpler regions",

@@ -56,7 +56,7 @@ class ImportChecks(FormulaChecks):
                 regions.setdefault(b.ap, region_of(b.expr, space, env))
             except RegionTooComplex as err:
                 self.error(
-                    "E501",
+                    err.code,
                     f"{where} is too complex: {err}",
                     b.expr.span or b.span,
                     "split it into simpler regions",

@@ -183,7 +183,7 @@ def bind_graph(
     try:
         t_regions = label_regions(graph, aps, space)
     except LabelTooComplex as err:
-        b.error("E501", f"a label is too complex: {err}", err.span, "simplify the bindings")
+        b.error(err.code, f"a label is too complex: {err}", err.span, "simplify the bindings")
         return None, b.diags
     out: dict[int, list[tuple[Transition, Region]]] = {s: [] for s in range(graph.n_states)}
     for t, r in zip(graph.transitions, t_regions, strict=True):

@@ -31,9 +31,10 @@ __all__ = ["LabelTooComplex", "alias_guards", "label_expr", "label_region", "lab
 class LabelTooComplex(ValueError):
     """A label's region needs more boxes than the region algebra allows."""
 
-    def __init__(self, message: str, span: Span | None) -> None:
+    def __init__(self, message: str, span: Span | None, code: str = "E501") -> None:
         super().__init__(message)
         self.span = span
+        self.code = code
 
 
 def label_region(
@@ -72,7 +73,7 @@ def label_regions(graph: HoaGraph, aps: Sequence[Region], space: Space) -> list[
             span = t.span
             out.append(label_region(t.label, aps, aliases, space))
     except RegionTooComplex as err:
-        raise LabelTooComplex(str(err), span) from None
+        raise LabelTooComplex(str(err), span, err.code) from None
     return out
 
 
