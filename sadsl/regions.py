@@ -25,11 +25,11 @@ from typing import Literal, TypeAlias
 
 from .boxes import (
     _SEQUENTIAL_WORK,
+    MAX_BOX_WORK,
     MAX_BOXES,
     Box,
     Interval,
     Num,
-    MAX_BOX_WORK,
     RegionTooComplex,
     _box_meet,
     _box_minus,
