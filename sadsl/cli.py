@@ -21,11 +21,22 @@ from collections.abc import Sequence
 
 from .commands import COMMANDS
 from .commands.common import EXIT_ERRORS, EXIT_USAGE, HelpFormatter, UsageError, err
-from .errors import InputError, OutputError, SadslError
+from .errors import Diagnostic, InputError, OutputError, SadslError, render_diagnostic
 
-__all__ = ["EXIT_PIPE", "build_parser", "main"]
+__all__ = ["EXIT_PIPE", "OUT_OF_MEMORY", "build_parser", "main"]
 
 EXIT_PIPE = 141
+
+#: What a command that runs out of memory prints (exit status 1), instead of a traceback.
+OUT_OF_MEMORY = Diagnostic(
+    "error",
+    "E503",
+    "sadsl ran out of memory: an allocation failed although the estimates of the tables "
+    "and the runs were within their limits",
+    None,
+    "free memory, shrink the domains or the horizon, or write the tables with "
+    "--tables npz; the limits are in docs/limits.md",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -97,6 +108,9 @@ def _main(argv: Sequence[str] | None) -> int:
         return EXIT_USAGE
     except SadslError as exc:
         err(str(exc))
+        return EXIT_ERRORS
+    except MemoryError:  # what no estimate foresaw (another process took the memory, ...)
+        err(render_diagnostic(OUT_OF_MEMORY))
         return EXIT_ERRORS
     except OSError as exc:  # anything else the OS refused: name every path it names
         paths = [str(p) for p in (exc.filename, exc.filename2) if p]

@@ -231,3 +231,53 @@ def test_a_closed_stderr_does_not_kill_training(tmp_path: Path) -> None:
         "q.npy",
         "run.json",
     ]
+
+
+# -- memory: the whole output estimated, any allocation failure coded ------------------------
+
+
+def test_json_tables_are_estimated_before_they_are_built(
+    seq: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The table guard passed, then the JSON text ran out of memory (44 s, raw MemoryError)."""
+    out = seq.with_suffix(".json")
+    argv = ["compile", str(seq), "--dense", "yes", "--max-table-memory", "100K"]
+    code, err = run([*argv, "-o", str(out)], capsys)
+    assert (code, err.count("[E605]")) == (1, 1), err
+    assert "writing the dense tables as JSON would need about 391 KiB" in err
+    assert not out.exists()
+    code, err = run(argv, capsys)  # to stdout: the same estimate
+    assert (code, err.count("[E605]")) == (1, 1), err
+    assert run([*argv, "--tables", "npz", "-o", str(out)], capsys)[0] == 0
+
+
+def test_an_allocation_failure_is_a_coded_error(
+    seq: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import numpy as np
+
+    import sadsl.compile
+
+    def huge(*_a: object, **_k: object) -> None:
+        np.empty(2**62, dtype=np.uint8)  # numpy's _ArrayMemoryError, a MemoryError
+
+    monkeypatch.setattr(sadsl.compile, "compile_spec", huge)
+    code, err = run(["compile", str(seq)], capsys)
+    assert (code, err.count("[E503]"), "Traceback" in err) == (1, 1, False), err
+
+
+# -- long solves show progress ---------------------------------------------------------------
+
+
+def test_a_long_solve_shows_progress(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import sadsl.commands.solve as solve
+
+    assert run(["solve", "reach"], capsys) == (0, "")  # a short solve: its result only
+    monkeypatch.setattr(solve, "QUIET_SECONDS", 0.0)
+    code, err = run(["solve", "reach", "--horizon", "3000"], capsys)
+    assert code == 0
+    lines = err.splitlines()
+    assert lines[-1].startswith("reach: value iteration: 3.0k/3.0k steps (100%)"), err
+    assert run(["solve", "reach", "--horizon", "3000", "--quiet"], capsys) == (0, "")

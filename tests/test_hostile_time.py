@@ -8,6 +8,7 @@ took before.
 
 from __future__ import annotations
 
+import itertools
 import random
 import time
 from fractions import Fraction
@@ -150,5 +151,5 @@ def test_sweeps_agree_with_the_sequential_algebra(kind: str, seed: int) -> None:
         assert sadsl.regions.contains(meet, p) == (in_a and in_b)
         assert sadsl.regions.contains(small_meet, p) == (in_a and in_b)
     for boxes in (minus.boxes, meet.boxes):  # sorted, disjoint, non-touching
-        for (i,), (j,) in zip(boxes, boxes[1:], strict=False):
+        for (i,), (j,) in itertools.pairwise(boxes):
             assert i.hi <= j.lo

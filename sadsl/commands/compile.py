@@ -66,6 +66,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
     from ..compile.layout import dumps
+    from ..compile.limits import check_json_memory
     from ..support.arguments import Arg
     from ..support.sizes import parse_size
 
@@ -89,9 +90,12 @@ def run(args: argparse.Namespace) -> int:
             max_table_bytes=limit,
         )
     if to_stdout:
+        if compiled.next_table is not None:
+            shape = compiled.next_table.shape
+            check_json_memory(shape[0], shape[1:], limit)
         sys.stdout.write(dumps(compiled.to_dict(), args.compact) + "\n")
     else:
-        compiled.save(args.output, tables=args.tables, compact=args.compact)
+        compiled.save(args.output, tables=args.tables, compact=args.compact, max_table_bytes=limit)
     if args.dense == "auto" and not compiled.dense and compiled.space.finite_int:
         err(f"note: {args.spec}: {_left_out(compiled.n_locations, compiled.space)}")
     return EXIT_OK

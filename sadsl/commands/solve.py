@@ -9,6 +9,10 @@ from .common import EXIT_OK, add_overrides, load_task_args
 
 __all__ = ["add_parser", "run"]
 
+#: A solve shows its progress (on stderr) once it has run this long: short ones print
+#: only their result.
+QUIET_SECONDS = 2.0
+
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("solve", help="the optimal acceptance probability p* of a task")
@@ -20,18 +24,32 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     add_overrides(p)
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress display on long solves")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     import time
 
+    from ..experiments.progress import Progress
     from ..rl import build_product, solve_product
 
     task = load_task_args(args, {"horizon": ("--horizon", "env.horizon")})
     product = build_product(task)
     t0 = time.perf_counter()
-    sol = solve_product(product)
+    shown: list[Progress] = []
+
+    def report(done: int, total: int) -> None:
+        if not shown and not args.quiet and time.perf_counter() - t0 >= QUIET_SECONDS:
+            shown.append(Progress(total, f"{task.name}: value iteration", unit="steps"))
+        if shown:
+            shown[0].update(done)
+
+    try:
+        sol = solve_product(product, progress=report)
+    finally:
+        if shown:
+            shown[0].close()
     seconds = time.perf_counter() - t0
     out = {
         "task": task.name,

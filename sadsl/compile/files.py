@@ -38,7 +38,7 @@ from ..support.outputs import (
 )
 from .document import Problems
 from .layout import dumps
-from .limits import check_table_memory
+from .limits import check_json_memory, check_table_memory
 from .tables import CompiledSpec
 from .validate import Tables, rebuild
 
@@ -117,8 +117,12 @@ def save(
     *,
     tables: TableFormat = "json",
     compact: bool = False,
+    max_table_bytes: int | None = None,
 ) -> list[Path]:
     """Write ``compiled`` to ``path`` (and, with ``tables="npz"``, its sidecar); atomic.
+
+    Dense tables written as JSON are estimated first (E605 above ``max_table_bytes``,
+    default 2 GiB: about 160 bytes a cell).
 
     Returns the files written (the sidecar first: it is written before the JSON that
     names it, so a reader never finds a JSON without its tables).
@@ -129,6 +133,10 @@ def save(
     check_instance(arg("CompiledSpec.save", "compact"), compact, bool, "True or False")
     check_not_input(target, resolve_output(target)[1])  # before the sidecar is written
     npz = tables == "npz" and compiled.dense
+    if compiled.dense and not npz:
+        assert compiled.next_table is not None
+        shape = compiled.next_table.shape
+        check_json_memory(shape[0], shape[1:], max_table_bytes)
     data = compiled.to_dict(tables=not npz)
     written = []
     if npz:

@@ -7,7 +7,11 @@ Two numbers, both documented in docs/compiled-format.md:
 * :data:`TABLE_MEMORY_LIMIT` - whenever the domain is enumerated, the memory the tables
   need is estimated first (:func:`table_bytes`) and compiling stops with E604 if the
   estimate exceeds the limit (``max_table_bytes=``, ``--max-table-memory``), before
-  anything is allocated.
+  anything is allocated;
+* writing the tables *as JSON* (the default ``--tables json``) builds Python lists and
+  text from them, about :data:`JSON_CELL_BYTES` per cell, an order of magnitude more
+  than the arrays: :func:`check_json_memory` estimates it against the same limit (E605)
+  before anything is built (``--tables npz`` writes the arrays as they are).
 
 >>> table_bytes(4, (25, 25))        # the sequential task: 4 locations on a 25 x 25 grid
 45000
@@ -24,7 +28,15 @@ from collections.abc import Sequence
 from ..errors import CompileError
 from ..support.sizes import format_bytes
 
-__all__ = ["DENSE_LIMIT", "TABLE_MEMORY_LIMIT", "check_table_memory", "table_bytes"]
+__all__ = [
+    "DENSE_LIMIT",
+    "JSON_CELL_BYTES",
+    "TABLE_MEMORY_LIMIT",
+    "check_json_memory",
+    "check_table_memory",
+    "json_bytes",
+    "table_bytes",
+]
 
 #: ``dense=None`` keeps the dense tables up to this many locations x cells.
 DENSE_LIMIT = 10_000_000
@@ -63,4 +75,32 @@ def check_table_memory(n_locations: int, shape: Sequence[int], limit: int | None
         "shrink the variables' domains, drop --dense yes (CompiledSpec.step and "
         "potential_at evaluate the guards exactly), or raise the limit with "
         "--max-table-memory (max_table_bytes= in Python)",
+    )
+
+
+#: Peak bytes per location-cell of writing both tables as JSON: the lists of Python ints
+#: and floats (pointer and object), their text in a row, the joined document, its UTF-8.
+JSON_CELL_BYTES = 160
+
+
+def json_bytes(n_locations: int, shape: Sequence[int]) -> int:
+    """Peak bytes of writing the dense tables of ``shape`` as JSON text."""
+    return n_locations * math.prod(shape) * JSON_CELL_BYTES
+
+
+def check_json_memory(n_locations: int, shape: Sequence[int], limit: int | None = None) -> None:
+    """Raise E605 if writing the dense tables as JSON would need more than ``limit``."""
+    limit = TABLE_MEMORY_LIMIT if limit is None else limit
+    need = json_bytes(n_locations, shape)
+    if need <= limit:
+        return
+    grid = " x ".join(f"{s:,}" for s in shape) or "1"
+    raise CompileError.single(
+        "E605",
+        f"writing the dense tables as JSON would need about {format_bytes(need)} "
+        f"({n_locations:,} locations x {grid} cells), more than the limit of "
+        f"{format_bytes(limit)}",
+        None,
+        "write them beside the JSON with --tables npz (tables='npz'), drop --dense yes, "
+        "or raise the limit with --max-table-memory",
     )

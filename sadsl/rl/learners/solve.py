@@ -10,6 +10,7 @@ reset).  Every learning curve is drawn against this ceiling (SEMANTICS.md 7.4).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,17 +40,23 @@ class Solution:
         return len(self.first_actions) == len(self.action_names)
 
 
-def solve_product(product: Product, tol: float = 1e-12) -> Solution:
-    """Value iteration over (t, x) for the product's horizon."""
+def solve_product(
+    product: Product, tol: float = 1e-12, progress: Callable[[int, int], None] | None = None
+) -> Solution:
+    """Value iteration over (t, x) for the product's horizon; ``progress(done, total)``
+    is called after every 1/1000 of the steps (``sadsl solve`` shows it on long solves)."""
     ns = product.next_state  # [x, a, k]
     probs = product.probabilities  # [x, a, k]
     acc = product.is_accepting
     dead = product.is_rejecting | product.fails(False)
     v = acc.astype(np.float64)
     q0 = np.zeros((product.n_states, product.n_actions))
-    for _ in range(product.horizon):
+    every = max(product.horizon // 1000, 1)
+    for t in range(product.horizon):
         q0 = np.einsum("sak,sak->sa", v[ns], probs)
         v = np.where(acc, 1.0, np.where(dead, 0.0, q0.max(axis=1)))
+        if progress is not None and (t + 1) % every == 0:
+            progress(t + 1, product.horizon)
     starts, weights = product.starts, product.start_probs
     p_star = float(weights @ v[starts]) if len(starts) > 1 else float(v[starts[0]])
     first: tuple[int, ...] = ()
