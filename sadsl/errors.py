@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Literal, NamedTuple, Self
 
+from .support.text import visible
+
 __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
@@ -154,7 +156,7 @@ def render_diagnostic(diag: Diagnostic, default_file: str | None = None) -> str:
         where = default_file + ": "
     else:
         where = ""
-    parts.append(f"{where}{diag.severity}: {diag.message} [{diag.code}]")
+    parts.append(visible(f"{where}{diag.severity}: {diag.message} [{diag.code}]"))
     if diag.span is not None and diag.span.source is not None:
         text = diag.span.source.line(diag.span.line)
         if text is not None:
@@ -164,9 +166,9 @@ def render_diagnostic(diag: Diagnostic, default_file: str | None = None) -> str:
             parts.append(gutter + shown)
             parts.append(" " * (len(gutter) - 2) + "| " + _caret_line(shown, span))
     for note in diag.notes:
-        parts.append(f"note: {note}")
+        parts.append(visible(f"note: {note}"))
     if diag.hint:
-        parts.append(f"hint: {diag.hint}")
+        parts.append(visible(f"hint: {diag.hint}"))
     return "\n".join(parts)
 
 

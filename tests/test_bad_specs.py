@@ -52,6 +52,7 @@ COVERED = {
     "E108",
     "E109",
     "E110",
+    "E111",
     "E201",
     "E202",
     "E203",
@@ -84,6 +85,7 @@ NOT_COVERED = {
     "E602": "a compile-time error (sadsl compile --dense yes); see test_compile.py",
     "E603": "a compile-time error (Hausdorff on a huge domain); see test_compile.py",
     "E604": "a compile-time error (dense tables beyond the memory limit); see test_compile.py",
+    "E605": "a compile-time error (JSON tables beyond the memory limit); see test_hostile.py",
 }
 EMITTING_MODULES = tuple(
     str(p.relative_to(REPO))

@@ -19,6 +19,7 @@ from ..support.perf import paused_gc
 from ..symbolic import SymbolicAutomaton
 from .base import MAX_NUMBER
 from .imported import HoaReader, ImportChecks
+from .names import name_diagnostics
 
 __all__ = ["MAX_NUMBER", "Analysis", "analyse", "check", "checked_automaton"]
 
@@ -76,6 +77,7 @@ def _analyse(
     read_hoa: HoaReader | None,
 ) -> Analysis:
     c = ImportChecks(spec)
+    c.diags.extend(name_diagnostics(spec))
     space = c.variables()
     env = c.regions(space)
     c.unused_regions()

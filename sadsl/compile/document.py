@@ -12,7 +12,6 @@ describes the same structure; tests check that the two agree.
 from __future__ import annotations
 
 import difflib
-import unicodedata
 from collections.abc import Mapping
 from dataclasses import dataclass
 from itertools import chain
@@ -20,6 +19,7 @@ from typing import Any
 
 from ..errors import CompiledFileError, Diagnostic, SadslError
 from ..support.arguments import Arg, check_number, describe
+from ..support.text import text_problem
 from .tables import FORMAT
 
 __all__ = ["FORMAT", "REQUIRED", "TABLE_KEYS", "Document", "Problems", "read_document"]
@@ -104,11 +104,7 @@ class Document:
     tables: Mapping[str, Any] | None  # the sidecar record {"file", "sha256"}, if any
 
 
-def _text_problem(text: str) -> str | None:
-    for ch in text:
-        if unicodedata.category(ch) in ("Cc", "Zl", "Zp"):
-            return f"contains the control character {ch!r}"
-    return None
+_text_problem = text_problem  # the one definition (sadsl/support/text.py), shared with the checker
 
 
 def _keys(

@@ -15,6 +15,7 @@ import re
 from collections.abc import Iterator
 
 from ..errors import Diagnostic, SourceFile, Span, SpecError
+from ..support.text import name_problem
 from ..syntax.hoa_model import (
     AccAnd,
     AccConst,
@@ -32,6 +33,7 @@ from ..syntax.hoa_model import (
     HoaProperties,
     HoaStart,
 )
+from ..syntax.printer import format_name
 from .hoa_rules import AcceptanceKind, HoaGraph, LabelRules, Transition
 
 __all__ = ["AcceptanceKind", "HoaGraph", "Transition", "acc_text", "read_graph", "unquote"]
@@ -140,6 +142,15 @@ class _Reader(LabelRules):
             )
         first: dict[str, int] = {}
         for i, name in enumerate(ap.names):
+            problem = name_problem(name)
+            if problem is not None:
+                spans = ap.name_spans or (None,) * len(ap.names)
+                self.error(
+                    "H012",
+                    f"atomic proposition {i}'s name {format_name(name)} {problem}",
+                    spans[i] if i < len(spans) else ap.span,
+                    "name it with printable text: bindings refer to it by name",
+                )
             if name in first:
                 spans = ap.name_spans or (None,) * len(ap.names)
                 self.error(

@@ -124,6 +124,19 @@ def parse_hoa(text: str, filename: str = "<hoa>") -> HoaFile:
         text = text[1:]
     source = SourceFile(filename, text)
     cleaned = _blank_comments(text, source)
+    if not cleaned.lstrip().startswith("HOA:"):  # maybe no HOA file at all: quote nothing
+        raise SpecSyntaxError(
+            [
+                Diagnostic(
+                    "error",
+                    "H002",
+                    f"{filename} is not a HOA file: it does not begin with 'HOA:'",
+                    None,
+                    "a HOA file starts with 'HOA: v1' (the file's text is not shown: it may "
+                    "be any file)",
+                )
+            ]
+        )
     try:
         tree = make_hoa_parser().parse(cleaned)
     except UnexpectedInput as err:

@@ -87,14 +87,19 @@ def parse_task(
     name = task_t.get("name", Path(filename).stem)
     if (
         not isinstance(name, str)
-        or not re.fullmatch(r"[A-Za-z0-9_.-]+", name)
+        or not re.fullmatch(r"[A-Za-z0-9_.-]{1,100}", name)
         or name in (".", "..")
     ):
+        shown = (
+            repr(name)
+            if len(repr(name)) <= 60
+            else f"{repr(name)[:40]}... ({len(name)} characters)"
+        )
         errs.add(
             "T004",
             "task",
             "name",
-            f"must be a name of letters, digits, '_', '.', '-', got {name!r}",
+            f"must be a name of at most 100 letters, digits, '_', '.', '-', got {shown}",
             "the name becomes part of file names under runs/",
         )
         name = Path(filename).stem

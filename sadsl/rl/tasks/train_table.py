@@ -55,7 +55,7 @@ _OMEGA = Bounds(0.5, 1.0, lo_open=True)
 #: Keys a ``[configurations.NAME]`` table may change (everything but the seeds, the
 #: methods and the name: a configuration is compared with the others on the same runs).
 CONFIGURATION_KEYS = TRAIN_KEYS - {"seeds", "methods", "configuration"}
-_NAME = re.compile(r"[A-Za-z0-9_-]+")
+_NAME = re.compile(r"[A-Za-z0-9_-]{1,100}")  # part of a directory name under runs/
 
 
 def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
@@ -108,7 +108,7 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
                 "T004",
                 "train",
                 "configuration",
-                f"must be a name of letters, digits, '_', '-', got {c!r}",
+                f"must be a name of at most 100 letters, digits, '_', '-', got {c!r}",
                 "the name becomes part of file names under runs/",
             )
     number("reward_scale", 0.0)
@@ -182,6 +182,8 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
                     f"unknown method(s) {', '.join(bad)}",
                     "methods are " + ", ".join(known),
                 )
+            elif len(set(m)) < len(m):
+                errs.add("T005", "train", "methods", f"repeats a method: {m}", "each is one run")
             else:
                 vals["methods"] = tuple(m)
     if "learning_rate" in t:
@@ -305,7 +307,7 @@ def load_configurations(
                 "T004",
                 section,
                 None,
-                f"a configuration is named by letters, digits, '_', '-', got {name!r}",
+                f"a configuration is named by at most 100 letters, digits, '_', '-', got {name!r}",
             )
             continue
         if name == base.name:
