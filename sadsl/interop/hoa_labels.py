@@ -50,15 +50,25 @@ def label_region(
             return aliases[name]
         case LabelNot(arg):
             return space.full() - label_region(arg, aps, aliases, space)
-        case LabelAnd(left, right):
-            return label_region(left, aps, aliases, space) & label_region(
-                right, aps, aliases, space
-            )
-        case LabelOr(left, right):
-            return label_region(left, aps, aliases, space) | label_region(
-                right, aps, aliases, space
-            )
+        case LabelAnd() | LabelOr():
+            parts = [label_region(x, aps, aliases, space) for x in _chain(label)]
+            out = parts[0]
+            for r in parts[1:]:
+                out = out & r if isinstance(label, LabelAnd) else out | r
+            return out
     raise TypeError(label)  # pragma: no cover
+
+
+def _chain(label: LabelAnd | LabelOr) -> list[Label]:
+    """The operands of a chain of one operator, ``[0 | 1 | 2 | ...]``, left to right,
+    without recursion (the parser builds it left-deep; nesting is bounded, chains not)."""
+    kind = type(label)
+    rights: list[Label] = []
+    node: Label = label
+    while isinstance(node, kind):
+        rights.append(node.right)
+        node = node.left
+    return [node, *reversed(rights)]
 
 
 def label_regions(graph: HoaGraph, aps: Sequence[Region], space: Space) -> list[Region]:
@@ -91,10 +101,12 @@ def label_expr(label: Label, aps: Sequence[Expr], aliases: Mapping[str, Expr]) -
             if isinstance(inner, Compare):  # !(x >= 3) is x < 3, exactly (SEMANTICS.md D1.3)
                 return Compare(inner.var, _COMPLEMENT[inner.op], inner.value, inner.var_first)
             return Not(inner)
-        case LabelAnd(left, right):
-            return And(label_expr(left, aps, aliases), label_expr(right, aps, aliases))
-        case LabelOr(left, right):
-            return Or(label_expr(left, aps, aliases), label_expr(right, aps, aliases))
+        case LabelAnd() | LabelOr():
+            parts = [label_expr(x, aps, aliases) for x in _chain(label)]
+            out = parts[0]
+            for e in parts[1:]:
+                out = And(out, e) if isinstance(label, LabelAnd) else Or(out, e)
+            return out
     raise TypeError(label)  # pragma: no cover
 
 

@@ -41,8 +41,6 @@ def visible(text: str) -> str:
     if text.isprintable():
         return text
     return "".join(
-        ch
-        if ch == "\n" or unicodedata.category(ch) not in _CONTROL
-        else repr(ch)[1:-1]
+        ch if ch == "\n" or unicodedata.category(ch) not in _CONTROL else repr(ch)[1:-1]
         for ch in text
     )

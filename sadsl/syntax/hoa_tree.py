@@ -46,6 +46,7 @@ from .hoa_model import (
 __all__ = ["MAX_HOA_DEPTH", "MAX_INT", "MAX_INT_CHARS", "HoaLimit", "tree_to_hoa"]
 
 MAX_HOA_DEPTH = 200
+_CHAINS = frozenset({"label_or", "label_and", "acc_or", "acc_and"})
 MAX_INT = 2**31  # HOA numbers are below 2^31
 MAX_INT_CHARS = 10
 _UNESCAPE = re.compile(r"\\(.)", re.DOTALL)
@@ -290,7 +291,9 @@ def tree_to_hoa(tree: Tree[Token], source: SourceFile) -> HoaFile:
             stack.append((node, depth, True))
             for child in node.children:
                 if isinstance(child, Tree):
-                    stack.append((child, depth + 1, False))
+                    # [0 | 1 | 2 | ...] is a flat list, not nesting (as in .sa files)
+                    flat = child.data == node.data and node.data in _CHAINS
+                    stack.append((child, depth if flat else depth + 1, False))
                 elif (
                     isinstance(child, Token)
                     and child.type == "INT"

@@ -48,6 +48,18 @@ MAX_DEPTH = 200
 # Chains of these operators are flat lists (evaluated without recursion downstream);
 # ``a U b U c`` is ``a U (b U c)``, real nesting, and counts one level per operator.
 _CHAINS = frozenset({"conj", "disj", "implies"})
+_DECLARATIONS = frozenset(
+    {
+        "start",
+        "region_decl",
+        "formula",
+        "automaton",
+        "edge",
+        "bindings",
+        "binding",
+        "automaton_import",
+    }
+)
 MAX_NUMBER_CHARS = 40
 _UNESCAPE = re.compile(r"\\(.)")
 
@@ -321,7 +333,9 @@ def tree_to_spec(tree: Tree[Token], source: SourceFile) -> Spec:
                     # A chain of one operator (a & b & c, a -> b -> c) is one level, not
                     # one per operand: it is a flat list, not nesting.
                     chained = child.data == node.data and node.data in _CHAINS
-                    stack.append((child, depth if chained else depth + 1, False))
+                    # Declarations are no level: n nested parentheses are n levels.
+                    flat = chained or node.data in _DECLARATIONS
+                    stack.append((child, depth if flat else depth + 1, False))
                 elif (
                     isinstance(child, Token)
                     and child.type == "NUMBER"
