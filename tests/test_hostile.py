@@ -281,3 +281,139 @@ def test_a_long_solve_shows_progress(
     lines = err.splitlines()
     assert lines[-1].startswith("reach: value iteration: 3.0k/3.0k steps (100%)"), err
     assert run(["solve", "reach", "--horizon", "3000", "--quiet"], capsys) == (0, "")
+
+
+# -- smaller items -----------------------------------------------------------------------------
+
+
+def test_duplicate_methods_are_refused() -> None:
+    with pytest.raises(TaskError) as info:
+        sadsl.load_task("reach", {"train.methods": ["sparse", "sparse"]})
+    d = info.value.diagnostics[0]
+    assert (d.code, d.message) == (
+        "T005",
+        "[train] methods: repeats a method: ['sparse', 'sparse']",
+    )
+
+
+@pytest.mark.parametrize("key", ["task.name", "train.configuration"])
+def test_names_that_become_file_names_are_short(key: str) -> None:
+    """A 300-character task name passed check, then train failed with 'File name too long'."""
+    with pytest.raises(TaskError) as info:
+        sadsl.load_task("reach", {key: "a" * 300})
+    d = info.value.diagnostics[0]
+    assert d.code == "T004" and "at most 100" in d.message
+    if key == "task.name":
+        assert len(d.message) < 200  # the name is shortened in the message
+    sadsl.load_task("reach", {key: "a" * 100})
+
+
+def test_control_characters_in_names(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """They passed check and compile; the loader refused the compiler's own output (C007)."""
+    p = tmp_path / "ctl.sa"
+    p.write_bytes(
+        b'spec s\nvar x : int [0, 5]\nregion "a\x1b[2Jb" = x > 2\nformula F "a\x1b[2Jb"\n'
+    )
+    code, err = run(["compile", str(p), "-o", str(tmp_path / "c.json")], capsys)
+    assert (code, err.count("[E111]")) == (1, 1), err
+    assert "\x1b" not in err and "a\\x1b[2Jb" in err
+    assert not (tmp_path / "c.json").exists()
+
+
+def test_hoa_import_does_not_quote_a_foreign_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    secret = tmp_path / "secret.txt"
+    secret.write_text("root:x:0:0:the first line of a foreign file\n")
+    p = tmp_path / "imp.sa"
+    p.write_text('spec s\nvar x : int [0, 5]\nautomaton from "secret.txt" with a = x > 1\n')
+    code, err = run(["check", str(p)], capsys)
+    assert (code, err.count("[H002]")) == (1, 1), err
+    assert "is not a HOA file: it does not begin with 'HOA:'" in err
+    assert "root:x" not in err
+
+
+def _hoa(ap_line: str, label: str = "0") -> str:
+    return (
+        f"HOA: v1\nStates: 2\nStart: 0\n{ap_line}\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n"
+        "properties: trans-labels explicit-labels state-acc deterministic complete\n"
+        f"--BODY--\nState: 0\n[{label}] 1\n[!0] 0\nState: 1 {{0}}\n[t] 1\n--END--\n"
+    )
+
+
+def test_an_empty_ap_name_is_refused_on_import(tmp_path: Path) -> None:
+    (tmp_path / "a.hoa").write_text(_hoa('AP: 1 ""'))
+    p = tmp_path / "imp.sa"
+    p.write_text('spec s\nvar x : int [0, 5]\nautomaton from "a.hoa" with a = x > 1\n')
+    with pytest.raises(sadsl.errors.SadslError) as info:
+        sadsl.load(p)
+    codes = [d.code for d in info.value.diagnostics]
+    assert "H012" in codes, codes
+    d = next(d for d in info.value.diagnostics if d.code == "H012")
+    assert d.message == 'atomic proposition 0\'s name "" is empty'
+
+
+def test_a_flat_hoa_label_of_20000_terms_is_not_nested(tmp_path: Path) -> None:
+    """It was reported as nested too deeply (the .sa side handles flat chains)."""
+    (tmp_path / "a.hoa").write_text(_hoa('AP: 1 "A"', " | ".join(["0"] * 20_000)))
+    p = tmp_path / "imp.sa"
+    p.write_text('spec s\nvar x : int [0, 5]\nautomaton from "a.hoa" with A = x >= 4\n')
+    compiled = compile_spec(sadsl.load(p))
+    assert compiled.n_locations == 2
+
+
+@pytest.mark.parametrize(("n", "ok"), [(199, True), (200, True), (201, False)])
+def test_e004_counts_levels_of_parentheses(n: int, ok: bool) -> None:
+    """E004 said 'more than 200 levels' for 199 nested parentheses."""
+    text = f"spec s\nvar x : int [0, 5]\nregion A = {'(' * n}x > 1{')' * n}\nformula F A\n"
+    if ok:
+        sadsl.parse(text)
+        return
+    with pytest.raises(sadsl.errors.SadslError) as info:
+        sadsl.parse(text)
+    d = info.value.diagnostics[0]
+    assert (d.code, d.message) == ("E004", "expression nested too deeply (more than 200 levels)")
+
+
+@pytest.mark.parametrize("field", ["method", "task"])
+@pytest.mark.parametrize("value", ["../../x", "..", "a/b", ""])
+def test_a_sweep_plan_with_a_path_for_a_name_is_damaged(
+    tmp_path: Path, field: str, value: str
+) -> None:
+    import json
+
+    from sadsl.errors import SweepError
+    from sadsl.experiments.plan import read_plan
+
+    run_ = {
+        "task_path": str(SPECS / "reach.toml"),
+        "task": "reach",
+        "method": "sparse",
+        "seed": 0,
+        "episodes": 10,
+        "engine": "numba",
+        "configuration": "",
+        "overrides": "",
+    }
+    run_[field] = value
+    plan = {"format": "sadsl-sweep/2", "runs": [run_], "tasks": {}, "sadsl": "0"}
+    from sadsl.experiments import plan as plans
+
+    plan["format"] = plans.PLAN_FORMAT
+    (tmp_path / "sweep.json").write_text(json.dumps(plan))
+    with pytest.raises(SweepError) as info:
+        read_plan(tmp_path)
+    d = info.value.diagnostics[0]
+    assert d.code == "S001" and "is damaged" in d.message, d.message
+
+
+def test_a_dangling_out_link_says_where_it_points(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """It said 'File exists'."""
+    link = tmp_path / "out"
+    link.symlink_to(tmp_path / "missing")
+    code, err = run(["train", "reach", "--episodes", "10", "--quiet", "--out", str(link)], capsys)
+    assert (code, err.count("[O005]")) == (2, 1), err
+    assert "which points at nothing" in err and "File exists" not in err
+    assert not (tmp_path / "missing").exists()

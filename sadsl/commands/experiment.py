@@ -248,7 +248,14 @@ def run(args: argparse.Namespace) -> int:
             f"under another configuration, and were run again: {names}"
             + (", ..." if len(result.redone) > 5 else "")
         )
-    paths = write_report(out, plots=not args.no_plots, claims=args.claims)
+    try:
+        paths = write_report(out, plots=not args.no_plots, claims=args.claims)
+    except KeyboardInterrupt:
+        err(
+            f"sadsl: interrupted while writing the report; every run is kept in {out}; "
+            f"write it with 'sadsl experiment --resume --out {out}'"
+        )
+        return 130
     print(f"done in {wall:.1f} s; wrote " + ", ".join(str(p) for p in paths))
     return EXIT_OK
 

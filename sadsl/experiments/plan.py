@@ -13,6 +13,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -269,6 +270,9 @@ def write_plan(out_dir: str | Path, plan: Plan) -> Path:
     )
 
 
+_SAFE = re.compile(r"[A-Za-z0-9_.-]{1,100}")
+
+
 def _unreadable(path: Path, why: str) -> SweepError:
     return SweepError.single(
         "S001",
@@ -306,6 +310,10 @@ def read_plan(out_dir: str | Path) -> Plan:
                 raise TypeError(r)
             if not all(type(r[k]) is int and r[k] >= 0 for k in ("seed", "episodes")):
                 raise TypeError(r)
+            if not all(  # parts of a run's folder name: never a path ("../../x")
+                _SAFE.fullmatch(r[k]) and r[k] not in (".", "..") for k in ("task", "method")
+            ) or not _SAFE.fullmatch(r.get("configuration") or "x"):
+                raise ValueError(r)
             jobs.append(Job(**{**r, "out_dir": str(out_dir)}))
         tasks = {str(k): {str(p): str(d) for p, d in v.items()} for k, v in data["tasks"].items()}
         sessions = [dict(s) for s in data.get("sessions", [])]

@@ -31,7 +31,7 @@ from ..rl.methods import get_method, method_names
 from ..rl.product import Product, build_product
 from ..rl.tasks import Task
 from ..support.arguments import arg, check_choice, check_instance
-from ..support.outputs import atomic_write_bytes, atomic_write_text
+from ..support.outputs import atomic_write_bytes, atomic_write_text, make_directory
 from ..support.values import EPISODES, SEED
 from .limits import check_run_memory
 
@@ -289,7 +289,7 @@ def write_run(record: RunRecord, out_dir: str | Path, *, save_q: bool = True) ->
     """Write ``curve.csv``, ``q.npy`` (unless ``save_q`` is false) and, last, ``run.json``
     under ``out_dir``, each atomically: a run with a ``run.json`` is complete."""
     d = Path(out_dir)
-    d.mkdir(parents=True, exist_ok=True)
+    make_directory(d)
     atomic_write_text(d / "curve.csv", curve_csv(record))
     if save_q and record.q is not None:
         atomic_write_bytes(d / "q.npy", npy_parts(record.q))

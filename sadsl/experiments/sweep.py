@@ -25,7 +25,7 @@ from typing import Any
 
 from ..errors import SweepError
 from ..rl.tasks import Task, TrainConfig
-from ..support.outputs import atomic_write_text
+from ..support.outputs import atomic_write_text, make_directory
 from .executors import Backend, LocalPool
 from .plan import Job, Plan, plan_jobs, read_plan, task_fingerprint, write_plan
 from .resume import check_fresh, check_resume, expected_fingerprint, run_state
@@ -161,7 +161,7 @@ def run_sweep(
     else:
         check_fresh(out_dir, jobs)
         plan = Plan(list(jobs), prints)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_directory(out_dir)
     _clean_temporaries(out_dir)
     fingerprints = {j.name: expected_fingerprint(j, prints) for j in jobs}
     states = {j.name: run_state(j, fingerprints[j.name]) if resume else "absent" for j in jobs}

@@ -42,6 +42,7 @@ __all__ = [
     "atomic_write_text",
     "check_not_input",
     "is_stream",
+    "make_directory",
     "output_error",
     "resolve_output",
 ]
@@ -169,6 +170,36 @@ def resolve_output(path: str | Path) -> tuple[Path, os.stat_result | None]:
         else ("a block device" if stat.S_ISBLK(mode) else "not a regular file")
     )
     raise _refuse(target, "O002", kind, "write to a regular file (or a FIFO, or /dev/null)")
+
+
+def make_directory(path: str | Path) -> Path:
+    """``mkdir -p path``, with an OutputError naming what is in the way: a dangling
+    symbolic link says where it points (O005), a file says it is one (O005)."""
+    target = Path(path)
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        return target
+    except FileExistsError:
+        pass
+    except OSError as exc:
+        raise output_error(target, exc) from None
+    for part in (target, *target.parents):  # the first component that is not a directory
+        if os.path.islink(part) and not part.exists():
+            raise _refuse(
+                target,
+                "O005",
+                f"a path through the symbolic link {part} -> {os.readlink(part)}, "
+                "which points at nothing",
+                f"create {os.readlink(part)}, or remove the link {part}",
+            )
+        if part.exists() and not part.is_dir():
+            raise _refuse(
+                target,
+                "O005",
+                f"a path through {part}, which is a file, not a directory",
+                "choose another folder",
+            )
+    raise output_error(target, OSError(errnos.EEXIST, os.strerror(errnos.EEXIST)))
 
 
 def check_not_input(path: str | Path, info: os.stat_result | None) -> None:
