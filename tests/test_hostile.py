@@ -417,3 +417,28 @@ def test_a_dangling_out_link_says_where_it_points(
     assert (code, err.count("[O005]")) == (2, 1), err
     assert "which points at nothing" in err and "File exists" not in err
     assert not (tmp_path / "missing").exists()
+
+
+def test_control_characters_in_a_file_name(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, err = run(["check", str(tmp_path / "x\x1b[2J.sa")], capsys)
+    assert code != 0 and "\x1b" not in err and "x\\x1b[2J.sa" in err, err
+
+
+def test_an_interrupt_while_the_report_is_written_gives_the_resume_hint(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import sadsl.commands.experiment as experiment
+
+    def interrupted(*_a: object, **_k: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(experiment, "write_report", interrupted)
+    out = tmp_path / "sweep"
+    argv = ["experiment", "reach", "--methods", "sparse", "--seeds", "0"]
+    argv += ["--episodes-scale", "0.01", "--jobs", "1", "--no-plots", "--out", str(out)]
+    code, err = run(argv, capsys)
+    assert code == 130
+    assert "continue" in err or "--resume" in err
+    assert f"sadsl experiment --resume --out {out}" in err, err

@@ -100,8 +100,11 @@ def formula_limits(args: argparse.Namespace) -> Iterator[None]:
 
 
 def err(text: str) -> None:
-    """Print a message to stderr."""
-    print(text, file=sys.stderr)
+    """Print a message to stderr, control characters escaped (a file name holding ESC
+    must not drive the terminal; tabs stay, for the carets under a source line)."""
+    from ..support.text import visible
+
+    print(visible(text, keep="\n\t"), file=sys.stderr)
 
 
 def read_spec_text(path: str) -> str:

@@ -36,11 +36,12 @@ def name_problem(name: str) -> str | None:
     return "is empty" if not name else text_problem(name)
 
 
-def visible(text: str) -> str:
-    """``text`` with each control character but the line break written as an escape."""
+def visible(text: str, keep: str = "\n") -> str:
+    """``text`` with each control character but those in ``keep`` (the line break)
+    written as an escape."""
     if text.isprintable():
         return text
     return "".join(
-        ch if ch == "\n" or unicodedata.category(ch) not in _CONTROL else repr(ch)[1:-1]
+        ch if ch in keep or unicodedata.category(ch) not in _CONTROL else repr(ch)[1:-1]
         for ch in text
     )
