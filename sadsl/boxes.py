@@ -24,6 +24,7 @@ __all__ = [
     "Interval",
     "Num",
     "RegionTooComplex",
+    "meet_boxes",
     "meet_sweep",
     "too_much_work",
 ]
@@ -348,3 +349,20 @@ def meet_sweep(boxes: Sequence[Box], other: Sequence[Box], kind: str) -> tuple[B
         else:
             j += 1
     return tuple(out)
+
+
+def meet_boxes(a: Sequence[Box], b: Sequence[Box], kinds: Sequence[str]) -> tuple[Box, ...]:
+    """The intersection of two unions of boxes: every pair (E502 past MAX_BOX_WORK pairs),
+    or over one variable, past a few thousand pairs, :func:`meet_sweep`."""
+    work = len(a) * len(b)
+    if work > _SEQUENTIAL_WORK and len(kinds) == 1:
+        return meet_sweep(a, b, kinds[0])
+    if work > MAX_BOX_WORK:
+        raise too_much_work(work)
+    out = []
+    for x in a:
+        for y in b:
+            m = _box_meet(x, y)
+            if m is not None:
+                out.append(m)
+    return _simplify(out, kinds)

@@ -25,19 +25,16 @@ from typing import Literal, TypeAlias
 
 from .boxes import (
     _SEQUENTIAL_WORK,
-    MAX_BOX_WORK,
     MAX_BOXES,
     Box,
     Interval,
     Num,
     RegionTooComplex,
-    _box_meet,
     _box_minus,
     _num,
     _simplify,
     _subtract_many,
-    meet_sweep,
-    too_much_work,
+    meet_boxes,
 )
 from .ir import (
     And,
@@ -163,19 +160,7 @@ class Region:
         return self.space.kinds
 
     def __and__(self, other: Region) -> Region:
-        work = len(self.boxes) * len(other.boxes)
-        kinds = self._kinds()
-        if work > _SEQUENTIAL_WORK and len(kinds) == 1:  # one variable: sort and sweep
-            return Region(self.space, meet_sweep(self.boxes, other.boxes, kinds[0]))
-        if work > MAX_BOX_WORK:
-            raise too_much_work(work)
-        out = []
-        for a in self.boxes:
-            for b in other.boxes:
-                m = _box_meet(a, b)
-                if m is not None:
-                    out.append(m)
-        return Region(self.space, _simplify(out, self._kinds()))
+        return Region(self.space, meet_boxes(self.boxes, other.boxes, self._kinds()))
 
     def __or__(self, other: Region) -> Region:
         return Region(self.space, _simplify((*self.boxes, *other.boxes), self._kinds()))

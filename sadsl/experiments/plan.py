@@ -289,7 +289,7 @@ def read_plan(out_dir: str | Path) -> Plan:
     if not path.is_file():
         raise _unreadable(path, "does not exist")
     try:
-        data = json.loads(read_input(path).decode("utf-8"))
+        data = json.loads(read_input(path, track=False).decode("utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise _unreadable(path, f"cannot be read ({exc})") from None
     if not isinstance(data, dict) or data.get("format", LEGACY) not in (PLAN_FORMAT, LEGACY):

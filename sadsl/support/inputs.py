@@ -95,10 +95,12 @@ def _too_large(path: str | Path, size: str, limit: int) -> InputError:
     )
 
 
-def read_input(path: str | Path, *, limit: int | None = None) -> bytes:
+def read_input(path: str | Path, *, limit: int | None = None, track: bool = True) -> bytes:
     """The bytes of the regular file ``path`` (at most ``limit``, default
-    :func:`input_limit`).  Raises :class:`~sadsl.errors.InputError` (I001 not a regular
-    file, I002 too large; also an ``OSError``) or the ``OSError`` of opening it."""
+    :func:`input_limit`); ``track=False``: a file of the command's own state (a sweep
+    plan it updates), not an input that no output may replace.  Raises
+    :class:`~sadsl.errors.InputError` (I001 not a regular file, I002 too large; also an
+    ``OSError``) or the ``OSError`` of opening it."""
     limit = input_limit() if limit is None else limit
     try:
         info = os.stat(path)
@@ -137,7 +139,7 @@ def read_input(path: str | Path, *, limit: int | None = None) -> bytes:
     finally:
         os.close(fd)
     seen = _READ.get()
-    if seen is not None:
+    if seen is not None and track:
         seen.add((info.st_dev, info.st_ino))
     return b"".join(chunks)
 
