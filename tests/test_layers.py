@@ -213,6 +213,8 @@ def test_import_rules(name: str, path: Path) -> None:
                 "stat",
                 "numbers",
                 "sys",
+                "tomllib",
+                "unicodedata",
             }
             assert third <= allowed | stdlib, (
                 f"{name} imports {sorted(third - allowed - stdlib)} at module level"
