@@ -224,6 +224,20 @@ def train(
     return record
 
 
+def _checked(
+    task: object, method: object, seed: object, episodes: object, engine: object
+) -> tuple[int, int]:
+    """The public boundary of :func:`train`: (episodes, seed), or an argument error."""
+    check_instance(arg("sadsl.train", "task"), task, Task, "a Task", "load one: sadsl.load_task")
+    assert isinstance(task, Task)
+    check_choice(arg("sadsl.train", "method"), method, method_names())
+    check_choice(arg("sadsl.train", "engine"), engine, ENGINES)
+    n = task.train.episodes if episodes is None else episodes
+    return EPISODES.check(arg("sadsl.train", "episodes"), n), SEED.check(
+        arg("sadsl.train", "seed"), seed
+    )
+
+
 def _check_finite(learner: object, task: str, done: int) -> None:
     """T022 when the Q table holds NaN or +-inf: no number is reported from it (a reward
     constant set past what float64 holds, through TrainConfig directly)."""
@@ -240,20 +254,6 @@ def _check_finite(learner: object, task: str, done: int) -> None:
             None,
             "lower reward_scale, d_max, kappa or q_init (each is at most 1e12 in a task file)",
         )
-
-
-def _checked(
-    task: object, method: object, seed: object, episodes: object, engine: object
-) -> tuple[int, int]:
-    """The public boundary of :func:`train`: (episodes, seed), or an argument error."""
-    check_instance(arg("sadsl.train", "task"), task, Task, "a Task", "load one: sadsl.load_task")
-    assert isinstance(task, Task)
-    check_choice(arg("sadsl.train", "method"), method, method_names())
-    check_choice(arg("sadsl.train", "engine"), engine, ENGINES)
-    n = task.train.episodes if episodes is None else episodes
-    return EPISODES.check(arg("sadsl.train", "episodes"), n), SEED.check(
-        arg("sadsl.train", "seed"), seed
-    )
 
 
 def curve_csv(record: RunRecord) -> str:
