@@ -442,3 +442,17 @@ def test_an_interrupt_while_the_report_is_written_gives_the_resume_hint(
     assert code == 130
     assert "continue" in err or "--resume" in err
     assert f"sadsl experiment --resume --out {out}" in err, err
+
+
+def test_hoa_state_names_that_are_no_names_are_replaced(tmp_path: Path) -> None:
+    """A state name holding a tab would become a location the loader refuses (C007)."""
+    text = _hoa('AP: 1 "A"').replace("State: 0\n", 'State: 0 "a\\tb"\n')
+    text = text.replace("State: 1 {0}", 'State: 1 "" {0}')
+    (tmp_path / "a.hoa").write_text(text)
+    p = tmp_path / "imp.sa"
+    p.write_text('spec s\nvar x : int [0, 5]\nautomaton from "a.hoa" with A = x >= 4\n')
+    compiled = compile_spec(sadsl.load(p))
+    assert compiled.locations[:2] == ("s0", "s1")
+    out = tmp_path / "c.json"
+    compiled.save(out)
+    assert CompiledSpec.load(out).locations == compiled.locations

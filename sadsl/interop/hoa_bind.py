@@ -22,6 +22,7 @@ from collections.abc import Mapping, Sequence
 from ..errors import Diagnostic, Span
 from ..ir import Binding, Expr, Or
 from ..regions import Region, Space, contains, witness
+from ..support.text import name_problem
 from ..symbolic import SymbolicAutomaton, SymbolicEdge, format_point
 from .hoa_labels import LabelTooComplex, alias_guards, label_expr, label_regions
 from .hoa_rules import HoaGraph, Transition
@@ -33,9 +34,11 @@ _MAX_OVERLAPS = 5  # H105 per state
 
 
 def location_names(graph: HoaGraph) -> tuple[str, ...]:
-    """The HOA state names when every state has a distinct one, else ``s0``, ``s1``, ..."""
+    """The HOA state names when every state has a distinct one that is a name (no control
+    character, not empty: sadsl.support.text), else ``s0``, ``s1``, ..."""
     names = graph.state_names
-    if all(n is not None for n in names) and len(set(names)) == len(names):
+    usable = all(n is not None and name_problem(n) is None for n in names)
+    if usable and len(set(names)) == len(names):
         return tuple(n for n in names if n is not None)
     return tuple(f"s{k}" for k in range(graph.n_states))
 
