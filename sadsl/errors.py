@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Literal, NamedTuple, Self
 
+from .support.text import visible
+
 __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
@@ -15,6 +17,7 @@ __all__ = [
     "CompiledFileError",
     "Diagnostic",
     "FormulaTooLargeError",
+    "InputError",
     "NotApplicableError",
     "OutputError",
     "SadslError",
@@ -153,7 +156,7 @@ def render_diagnostic(diag: Diagnostic, default_file: str | None = None) -> str:
         where = default_file + ": "
     else:
         where = ""
-    parts.append(f"{where}{diag.severity}: {diag.message} [{diag.code}]")
+    parts.append(visible(f"{where}{diag.severity}: {diag.message} [{diag.code}]"))
     if diag.span is not None and diag.span.source is not None:
         text = diag.span.source.line(diag.span.line)
         if text is not None:
@@ -163,9 +166,9 @@ def render_diagnostic(diag: Diagnostic, default_file: str | None = None) -> str:
             parts.append(gutter + shown)
             parts.append(" " * (len(gutter) - 2) + "| " + _caret_line(shown, span))
     for note in diag.notes:
-        parts.append(f"note: {note}")
+        parts.append(visible(f"note: {note}"))
     if diag.hint:
-        parts.append(f"hint: {diag.hint}")
+        parts.append(visible(f"hint: {diag.hint}"))
     return "\n".join(parts)
 
 
@@ -263,6 +266,22 @@ class OutputError(SadslError, OSError):
 
     def __reduce__(self) -> tuple[object, ...]:
         return (_restore, (type(self), self.diagnostics, {"path": self.path, "errno": self.errno}))
+
+
+class InputError(SadslError, OSError):
+    """A file cannot be read safely: not a regular file (I001) or larger than the input
+    limit (I002); ``path`` names it.  Also an :class:`OSError`; the CLI exits 2."""
+
+    def __init__(
+        self, diagnostics: list[Diagnostic] | tuple[Diagnostic, ...], *, path: str | None = None
+    ) -> None:
+        super().__init__(diagnostics)
+        self.path = path
+        self.filename = path
+        self.strerror = diagnostics[0].message if diagnostics else None
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_restore, (type(self), self.diagnostics, {"path": self.path}))
 
 
 class CompiledFileError(SadslError, ValueError):

@@ -30,11 +30,11 @@ from .boxes import (
     Interval,
     Num,
     RegionTooComplex,
-    _box_meet,
     _box_minus,
     _num,
     _simplify,
     _subtract_many,
+    meet_boxes,
 )
 from .ir import (
     And,
@@ -160,13 +160,7 @@ class Region:
         return self.space.kinds
 
     def __and__(self, other: Region) -> Region:
-        out = []
-        for a in self.boxes:
-            for b in other.boxes:
-                m = _box_meet(a, b)
-                if m is not None:
-                    out.append(m)
-        return Region(self.space, _simplify(out, self._kinds()))
+        return Region(self.space, meet_boxes(self.boxes, other.boxes, self._kinds()))
 
     def __or__(self, other: Region) -> Region:
         return Region(self.space, _simplify((*self.boxes, *other.boxes), self._kinds()))

@@ -100,15 +100,22 @@ def formula_limits(args: argparse.Namespace) -> Iterator[None]:
 
 
 def err(text: str) -> None:
-    """Print a message to stderr."""
-    print(text, file=sys.stderr)
+    """Print a message to stderr, control characters escaped (a file name holding ESC
+    must not drive the terminal; tabs stay, for the carets under a source line)."""
+    from ..support.text import visible
+
+    print(visible(text, keep="\n\t"), file=sys.stderr)
 
 
 def read_spec_text(path: str) -> str:
+    from ..errors import InputError
+    from ..support.inputs import read_input
     from ..syntax import decode_source
 
     try:
-        data = Path(path).read_bytes()
+        data = read_input(path)
+    except InputError:
+        raise
     except OSError as exc:
         raise UsageError(f"sadsl: cannot read {path}: {exc.strerror or exc}") from None
     return decode_source(data, path)
@@ -156,8 +163,10 @@ def _toml_value(text: str) -> object:
     is not TOML (``gridworld``) is that string; None if it is neither."""
     import tomllib
 
+    from ..support.tomls import loads
+
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        return loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text if _BARE.fullmatch(text) else None
 

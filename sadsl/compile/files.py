@@ -25,18 +25,20 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..errors import CompiledFileError, Diagnostic, SourceFile, Span
+from ..errors import CompiledFileError, Diagnostic, InputError, SourceFile, Span
 from ..support.arguments import arg, check_choice, check_instance, check_path
+from ..support.inputs import read_input
 from ..support.outputs import (
     atomic_write_bytes,
     atomic_write_text,
+    check_not_input,
     is_stream,
     output_error,
     resolve_output,
 )
 from .document import Problems
 from .layout import dumps
-from .limits import check_table_memory
+from .limits import check_json_memory, check_table_memory
 from .tables import CompiledSpec
 from .validate import Tables, rebuild
 
@@ -115,8 +117,12 @@ def save(
     *,
     tables: TableFormat = "json",
     compact: bool = False,
+    max_table_bytes: int | None = None,
 ) -> list[Path]:
     """Write ``compiled`` to ``path`` (and, with ``tables="npz"``, its sidecar); atomic.
+
+    Dense tables written as JSON are estimated first (E605 above ``max_table_bytes``,
+    default 2 GiB: about 160 bytes a cell).
 
     Returns the files written (the sidecar first: it is written before the JSON that
     names it, so a reader never finds a JSON without its tables).
@@ -125,7 +131,12 @@ def save(
     target = check_path(arg("CompiledSpec.save", "path"), path)
     check_choice(arg("CompiledSpec.save", "tables"), tables, TABLE_FORMATS)
     check_instance(arg("CompiledSpec.save", "compact"), compact, bool, "True or False")
+    check_not_input(target, resolve_output(target)[1])  # before the sidecar is written
     npz = tables == "npz" and compiled.dense
+    if compiled.dense and not npz:
+        assert compiled.next_table is not None
+        shape = compiled.next_table.shape
+        check_json_memory(shape[0], shape[1:], max_table_bytes)
     data = compiled.to_dict(tables=not npz)
     written = []
     if npz:
@@ -167,7 +178,9 @@ def _read_sidecar(json_path: Path, record: Mapping[str, Any], shape: list[int]) 
         )
     side = Path(os.path.realpath(json_path)).parent / name
     try:
-        blob = side.read_bytes()
+        blob = read_input(side)
+    except InputError:
+        raise
     except OSError as exc:
         raise _problem(
             source,
@@ -218,7 +231,9 @@ def load(path: str | os.PathLike[str], *, max_table_bytes: int | None = None) ->
     p = check_path(arg("CompiledSpec.load", "path"), path)
     source = str(p)
     try:
-        blob = p.read_bytes()
+        blob = read_input(p)
+    except InputError:
+        raise
     except OSError as exc:
         raise _problem(
             source, "", "C001", f"cannot read {p}: {exc.strerror or exc}", "check the path"

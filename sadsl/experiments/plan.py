@@ -13,6 +13,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +23,7 @@ from ..errors import ArgumentValueError, NotApplicableError, SweepError
 from ..rl.methods import get_method
 from ..rl.tasks import PAPER_TASKS, Task, find_task
 from ..rl.tasks.located import Override
+from ..support.inputs import read_input
 from ..support.outputs import atomic_write_text
 
 __all__ = [
@@ -106,7 +108,7 @@ def _file_sha(path: Path | None) -> str:
     if path is None:
         return ""
     try:
-        return _sha(path.read_bytes())
+        return _sha(read_input(path))
     except OSError:
         return ""
 
@@ -271,6 +273,9 @@ def write_plan(out_dir: str | Path, plan: Plan) -> Path:
     )
 
 
+_SAFE = re.compile(r"[A-Za-z0-9_.-]{1,100}")
+
+
 def _unreadable(path: Path, why: str) -> SweepError:
     return SweepError.single(
         "S001",
@@ -287,8 +292,8 @@ def read_plan(out_dir: str | Path) -> Plan:
     if not path.is_file():
         raise _unreadable(path, "does not exist")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        data = json.loads(read_input(path, track=False).decode("utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise _unreadable(path, f"cannot be read ({exc})") from None
     if not isinstance(data, dict) or data.get("format", LEGACY) not in (PLAN_FORMAT, LEGACY):
         raise _unreadable(path, f'is not a sweep plan (no "format": "{PLAN_FORMAT}")')
@@ -308,6 +313,10 @@ def read_plan(out_dir: str | Path) -> Plan:
                 raise TypeError(r)
             if not all(type(r[k]) is int and r[k] >= 0 for k in ("seed", "episodes")):
                 raise TypeError(r)
+            if not all(  # parts of a run's folder name: never a path ("../../x")
+                _SAFE.fullmatch(r[k]) and r[k] not in (".", "..") for k in ("task", "method")
+            ) or not _SAFE.fullmatch(r.get("configuration") or "x"):
+                raise ValueError(r)
             jobs.append(Job(**{**r, "out_dir": str(out_dir)}))
         tasks = {str(k): {str(p): str(d) for p, d in v.items()} for k, v in data["tasks"].items()}
         sessions = [dict(s) for s in data.get("sessions", [])]

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import TaskError
 from ..rl.learners import TIE_POOL, solve_product
 from ..rl.learners.factory import make_learner
 from ..rl.learners.qlearning import ENGINES
@@ -31,7 +32,7 @@ from ..rl.methods import get_method, method_names
 from ..rl.product import Product, build_product
 from ..rl.tasks import Task, TrainConfig
 from ..support.arguments import arg, check_choice, check_instance
-from ..support.outputs import atomic_write_bytes, atomic_write_text
+from ..support.outputs import atomic_write_bytes, atomic_write_text, make_directory
 from ..support.values import EPISODES, SEED
 from .limits import check_run_memory
 
@@ -197,6 +198,7 @@ def train(
         pool = eval_rng.random(TIE_POOL)
         u = eval_rng.random((cfg.eval_rollouts, learner.horizon))
         us = eval_rng.random(cfg.eval_rollouts) if starts else None
+        _check_finite(learner, task.name, done)
         t0 = clock()
         learner.checkpoint(pool)
         successes = learner.sampled(u, us)
@@ -251,6 +253,24 @@ def _checked(
     )
 
 
+def _check_finite(learner: object, task: str, done: int) -> None:
+    """T022 when the Q table holds NaN or +-inf: no number is reported from it (a reward
+    constant set past what float64 holds, through TrainConfig directly)."""
+    caches = getattr(getattr(learner, "learner", None), "caches", None)
+    if caches is None:  # the tau-MDP clips its rewards: its values stay finite
+        return
+    q = np.asarray(caches()[0], dtype=np.float64)
+    bad = int(q.size - np.count_nonzero(np.isfinite(q)))
+    if bad:
+        raise TaskError.single(
+            "T022",
+            f"{task}: after {done:,} episodes the Q table holds {bad:,} value(s) that are not "
+            "finite (NaN or +-inf): the rewards overflow float64, so no acceptance is reported",
+            None,
+            "lower reward_scale, d_max, kappa or q_init (each is at most 1e12 in a task file)",
+        )
+
+
 def curve_csv(record: RunRecord) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -284,7 +304,7 @@ def write_run(record: RunRecord, out_dir: str | Path, *, save_q: bool = True) ->
     """Write ``curve.csv``, ``q.npy`` (unless ``save_q`` is false) and, last, ``run.json``
     under ``out_dir``, each atomically: a run with a ``run.json`` is complete."""
     d = Path(out_dir)
-    d.mkdir(parents=True, exist_ok=True)
+    make_directory(d)
     atomic_write_text(d / "curve.csv", curve_csv(record))
     if save_q and record.q is not None:
         atomic_write_bytes(d / "q.npy", npy_parts(record.q))
