@@ -198,7 +198,6 @@ def train(
         pool = eval_rng.random(TIE_POOL)
         u = eval_rng.random((cfg.eval_rollouts, learner.horizon))
         us = eval_rng.random(cfg.eval_rollouts) if starts else None
-        _check_finite(learner, task.name, done)
         t0 = clock()
         learner.checkpoint(pool)
         successes = learner.sampled(u, us)
@@ -214,6 +213,9 @@ def train(
             curve[key].append(value)
         if progress is not None:
             progress(done, n_episodes, exact)
+    # Once, at the end (a scan per checkpoint would cost more than the evaluation): a
+    # non-finite value, once in Q, stays there, so no number of the run is reported.
+    _check_finite(learner, task.name, done)
     record.curve = curve
     record.q = learner.q_table() if keep_q else None
     record.train_seconds, record.sampled_seconds, record.exact_seconds = seconds
@@ -254,8 +256,8 @@ def _checked(
 
 
 def _check_finite(learner: object, task: str, done: int) -> None:
-    """T022 when the Q table holds NaN or +-inf: no number is reported from it (a reward
-    constant set past what float64 holds, through TrainConfig directly)."""
+    """T022 when the Q table holds NaN or +-inf: no number of the run is reported (a
+    reward constant set past what float64 holds, through TrainConfig directly)."""
     caches = getattr(getattr(learner, "learner", None), "caches", None)
     if caches is None:  # the tau-MDP clips its rewards: its values stay finite
         return
