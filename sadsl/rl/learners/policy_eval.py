@@ -141,7 +141,7 @@ def _expect(
 ) -> NDArray[np.float64]:
     """``sum_a pi(a | x) q[x, a]`` for distributions, ``q[x, pi(x)]`` for actions."""
     if pi.ndim == 1:
-        out: NDArray[np.float64] = q[rows, pi]
+        out: NDArray[np.float64] = q[rows, pi.astype(np.int64)]
         return out
     return np.asarray((pi * q).sum(axis=1), dtype=np.float64)
 
