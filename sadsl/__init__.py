@@ -34,6 +34,7 @@ if TYPE_CHECKING:
     from .api import load_task, make_task, solve
     from .compile import CompiledSpec, compile_spec
     from .experiments.run import RunRecord, train
+    from .gym.exact import exact_acceptance, exact_evaluation
     from .interop import from_hoa, to_hoa
     from .render import plot_potential, render, save_figure, to_dot
     from .rl.envs import FiniteMDP, finite_mdp
@@ -59,6 +60,8 @@ __all__ = [
     "__version__",
     "check",
     "compile_spec",
+    "exact_acceptance",
+    "exact_evaluation",
     "finite_mdp",
     "format_spec",
     "from_hoa",
@@ -97,6 +100,8 @@ _LAZY = {
     "method_names": "sadsl.rl.methods",
     "TrainConfig": "sadsl.rl.tasks",
     "to_hoa": "sadsl.interop",
+    "exact_acceptance": "sadsl.gym.exact",
+    "exact_evaluation": "sadsl.gym.exact",
     "from_hoa": "sadsl.interop",
 }
 

@@ -9,6 +9,9 @@
   registered as ``sadsl/Reach-v0``, ``sadsl/Recurrence-v0``, ``sadsl/Sequential-v0`` and
   ``sadsl/Branching-v0`` when this module is imported, with a numpy vector env
   (:class:`SpecVectorEnv`) as their ``vector_entry_point``.
+* :func:`exact_acceptance` / :func:`exact_evaluation`: the exact acceptance probability
+  (and expected returns) of any policy (an SB3 model, a function, a table) on such an env;
+  :mod:`sadsl.gym.sb3` logs it during Stable-Baselines3 training.
 
 Gymnasium is an optional dependency (``pip install 'sadsl[gym]'``); ``import sadsl`` never
 imports this package.  See docs/gymnasium.md.
@@ -33,6 +36,7 @@ from .envs import (
     make_task_env,
     register_tasks,
 )
+from .exact import ExactEvaluation, exact_acceptance, exact_evaluation
 from .options import GymArgumentError
 from .shaping import Shaping, shaping_method_names
 from .valuation import ValuationError
@@ -41,6 +45,7 @@ from .wrapper import SpecWrapper
 
 __all__ = [
     "TASK_IDS",
+    "ExactEvaluation",
     "FiniteMDPEnv",
     "GridWorldEnv",
     "GymArgumentError",
@@ -51,6 +56,8 @@ __all__ = [
     "TaskSpecWrapper",
     "TaskVectorEnv",
     "ValuationError",
+    "exact_acceptance",
+    "exact_evaluation",
     "find_task",
     "make_task_env",
     "register_tasks",
