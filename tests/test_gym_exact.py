@@ -41,6 +41,9 @@ def sb3_or_skip() -> Any:
         if os.environ.get("SADSL_CI") == "1":
             pytest.fail("SADSL_CI=1 but stable-baselines3 is not installed")
         pytest.skip("stable-baselines3 is not installed")
+    import torch
+
+    torch.set_num_threads(1)  # small networks: threads only contend (10x slower on 2 cores)
     return stable_baselines3
 
 
@@ -57,8 +60,11 @@ def monte_carlo(
     accepted = np.zeros(ROLLOUTS, dtype=bool)
     total, weight = np.zeros(ROLLOUTS), np.ones(ROLLOUTS)
     while not done.all():
-        obs, r, terminated, truncated, info = envs.step(np.asarray(act(obs), dtype=np.int64))
         live = ~done
+        actions = np.zeros(ROLLOUTS, dtype=np.int64)  # the finished copies' are not used
+        shown = {k: v[live] for k, v in obs.items()} if isinstance(obs, dict) else obs[live]
+        actions[live] = act(shown)
+        obs, r, terminated, truncated, info = envs.step(actions)
         total[live] += weight[live] * r[live]
         weight *= gamma
         accepted |= live & terminated & info["is_success"]
@@ -169,8 +175,8 @@ def test_a_tabular_policy_agrees_with_monte_carlo(name: str, env_id: str, timeou
 def test_an_sb3_ppo_model_agrees_with_monte_carlo(name: str, env_id: str) -> None:
     sb3 = sb3_or_skip()
     env = gym.make(env_id, gamma=0.99)
-    model = sb3.PPO("MultiInputPolicy", env, n_steps=128, batch_size=64, n_epochs=2, seed=0)
-    model.learn(total_timesteps=256)
+    model = sb3.PPO("MultiInputPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+    model.learn(total_timesteps=128)
     deterministic = exact_acceptance(env, model)
     accepted, _, _ = monte_carlo(env_id, lambda obs: model.predict(obs, deterministic=True)[0])
     assert_within(deterministic, accepted)

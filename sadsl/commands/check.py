@@ -9,6 +9,8 @@ from ..errors import Diagnostic, SadslError, render_diagnostic
 from .common import (
     EXIT_ERRORS,
     EXIT_OK,
+    EXIT_USAGE,
+    UsageError,
     add_max_locations,
     err,
     formula_limits,
@@ -24,7 +26,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="check .sa spec files and .toml task files and report every problem",
         description="Check spec files and task files: every error and warning of every "
         "file, with its position and a hint.  A task file (.toml) is checked with the spec "
-        "it names, its environment and its product.  Exit status 1 when a file has an error.",
+        "it names, its environment and its product.  Exit status 1 when a file has an error, "
+        "2 when a file cannot be read (the other files are checked all the same).",
     )
     p.add_argument(
         "files", nargs="+", metavar="FILE", help="the .sa spec files and .toml task files"
@@ -52,13 +55,21 @@ def _run(args: argparse.Namespace) -> int:
     report: list[dict[str, object]] = []
     for path in args.files:
         diags: tuple[Diagnostic, ...]
-        if path.endswith(".toml"):
-            diags = task_diagnostics(path)
-        else:
-            try:
-                diags = analyse(parse(read_spec_text(path), path)).diagnostics
-            except SadslError as exc:
-                diags = exc.diagnostics
+        try:
+            if path.endswith(".toml"):
+                diags = task_diagnostics(path)
+            else:
+                try:
+                    diags = analyse(parse(read_spec_text(path), path)).diagnostics
+                except SadslError as exc:
+                    diags = exc.diagnostics
+        except UsageError as exc:  # unreadable: report it, check the other files
+            worst = EXIT_USAGE
+            if args.json:
+                report.append({"file": path, "ok": False, "error": str(exc)})
+            else:
+                err(str(exc))
+            continue
         errors = [d for d in diags if d.severity == "error"]
         warnings = [d for d in diags if d.severity == "warning"]
         if errors:

@@ -207,10 +207,10 @@ def run(args: argparse.Namespace) -> int:
 
             load_claims(args.claims, methods=frozenset(method_names()))
         backend = _backend(args, n_jobs)
-        where = backend.description if backend is not None else f"{n_jobs} processes"
+        where = backend.description if backend is not None else processes(n_jobs)
         episodes = sum(j.episodes for j in jobs)
         err(f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {where} -> {out}")
-        bar = Progress(1, "experiment", unit="steps", parts=20)
+        bar = Progress(1, "experiment", unit="work", parts=20)  # sadsl.experiments.work
         t0 = time.perf_counter()
         try:
             result = run_sweep(
@@ -251,6 +251,11 @@ def run(args: argparse.Namespace) -> int:
     paths = write_report(out, plots=not args.no_plots, claims=args.claims)
     print(f"done in {wall:.1f} s; wrote " + ", ".join(str(p) for p in paths))
     return EXIT_OK
+
+
+def processes(n: int) -> str:
+    """``1 process``, ``2 processes``."""
+    return f"{n} process" if n == 1 else f"{n} processes"
 
 
 def _backend(args: argparse.Namespace, n_jobs: int) -> Any:

@@ -60,7 +60,6 @@ def run(args: argparse.Namespace) -> int:
 
     from ..experiments.progress import Progress
     from ..experiments.run import run_dir_name, train, write_run
-    from ..experiments.work import run_work
     from ..rl.product import build_product
 
     task = load_task_args(args, {"episodes": ("--episodes", "train.episodes")})
@@ -72,24 +71,16 @@ def run(args: argparse.Namespace) -> int:
             task = dataclasses.replace(task, train=dataclasses.replace(task.train, episodes=budget))
     episodes = task.train.episodes
     product = build_product(task)
-    cfg = task.train
-    work = run_work(
-        episodes=episodes,
-        every=cfg.eval_every,
-        episode_steps=product.horizon,
-        horizon=product.horizon,
-        rollouts=cfg.eval_rollouts,
-        product_states=product.n_states,
-    )
+    # one unit, the episode, in the bar and the summary (not the sweep's work units)
     progress = Progress(
-        work.total,
+        episodes,
         f"{task.name}/{args.method}/seed {args.seed}",
-        unit="steps",
+        unit="episodes",
         enabled=not args.quiet,
     )
 
     def report(done: int, _total: int, exact: float) -> None:
-        progress.update(work.done(done), exact=exact)
+        progress.update(done, exact=exact)
 
     try:
         record = train(
@@ -109,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     lines = [
         f"{task.name} / {args.method} / seed {args.seed}: final exact acceptance "
         f"{s['final_exact_acceptance']:.4f} (p* = {record.p_star:.6f})",
-        f"  {s['steps']} steps in {s['train_seconds']:.2f} s "
+        f"  {record.episodes} episodes, {s['steps']} steps in {s['train_seconds']:.2f} s "
         f"({s['steps_per_second']:,.0f} steps/s, {record.engine} engine); "
         f"evaluation {s['eval_seconds']:.2f} s",
         f"  evaluation split: rollouts {s['sampled_seconds']:.2f} s, "

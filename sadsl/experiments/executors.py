@@ -90,7 +90,7 @@ class LocalPool:
 
     def __init__(self, n_jobs: int) -> None:
         self.n_jobs = max(1, int(n_jobs))
-        self.description = f"{self.n_jobs} processes"
+        self.description = f"{self.n_jobs} process" + ("es" if self.n_jobs != 1 else "")
         self._ctx = mp.get_context("spawn")
         self._queue: Any = self._ctx.Queue()
         self._pids: set[int] = set()

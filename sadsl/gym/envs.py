@@ -19,8 +19,11 @@ with the same keywords.  Every object here is picklable (no closures).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import sys
 from pathlib import Path
+from types import FrameType
 from typing import Any, Literal
 
 import gymnasium as gym
@@ -289,8 +292,11 @@ class TaskSpecWrapper(SpecWrapper):
     @property
     def spec(self) -> EnvSpec | None:  # type: ignore[override]
         """The registered id's spec: :func:`make_task_env` builds this wrapper and the
-        ``TimeLimit`` inside it, so neither is an additional wrapper of the spec."""
+        ``TimeLimit`` inside it, so neither is an additional wrapper of the spec; its
+        ``max_episode_steps`` is the horizon (where SB3, RLlib and others look for it)."""
         spec: EnvSpec | None = self.env.unwrapped.spec
+        if spec is not None and spec.max_episode_steps is None and self.horizon is not None:
+            spec = dataclasses.replace(spec, max_episode_steps=self.horizon)  # tools read it
         return spec
 
 
@@ -306,11 +312,28 @@ def make_task_env(
             "max_episode_steps is not a keyword of the sadsl task envs",
             "pass horizon= (the spec wrapper then sees the time-out)",
         )
+    outer = _outer_time_limit(sys._getframe(1))
+    if outer is not None and kwargs.get("timeout") == "terminate":
+        raise fail(
+            "G013",
+            f"gym.make(..., max_episode_steps={outer!r}) puts a TimeLimit outside the spec "
+            "wrapper, which timeout='terminate' cannot see: its time-out would truncate",
+            f"pass horizon={outer!r} instead (the spec wrapper then ends the episode there)",
+        )
     env = TaskEnv(task, **kwargs)
     limit = env.task.horizon if horizon is None else horizon
     if not isinstance(limit, int) or isinstance(limit, bool) or limit < 1:
         raise fail("G009", f"horizon must be a positive integer, got {limit!r}")
     return TaskSpecWrapper(gym.wrappers.TimeLimit(env, limit))
+
+
+def _outer_time_limit(caller: FrameType | None) -> int | None:
+    """``max_episode_steps`` given to ``gymnasium.make`` when it is the caller (it adds the
+    ``TimeLimit`` after the entry point returns, out of the wrapper's sight)."""
+    if caller is None or caller.f_code is not gym.envs.registration.make.__code__:
+        return None
+    value = caller.f_locals.get("max_episode_steps")
+    return None if value in (None, -1) else value  # type: ignore[no-any-return]
 
 
 def register_tasks() -> None:

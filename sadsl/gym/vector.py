@@ -33,7 +33,6 @@ from .envs import TASK_KEYWORDS, FiniteMDPEnv, SpecValuation, TaskEnv
 from .options import (
     check_horizon,
     check_num_envs,
-    check_render_mode,
     fail,
     unknown_keywords,
 )
@@ -262,7 +261,13 @@ class TaskVectorEnv(SpecVectorEnv):
                 "pass horizon= (the spec wrapper then sees the time-out)",
             )
         unknown_keywords(kwargs, TASK_KEYWORDS, "a sadsl vector env")
-        check_render_mode(kwargs.pop("render_mode", None), ())
+        render_mode = kwargs.pop("render_mode", None)
+        if render_mode is not None:
+            raise fail(
+                "G011",
+                f"the vector env renders nothing: render_mode must be None, got {render_mode!r}",
+                f"render one env instead: gym.make(id, render_mode={render_mode!r})",
+            )
         horizon = kwargs.pop("horizon", None)
         observation = kwargs.pop("observation", "state")
         env = TaskEnv(task, observation=observation, **kwargs)
