@@ -80,6 +80,11 @@ format_spec = instance_of("spec", Spec, "a Spec", _NEED_SPEC, where="sadsl.forma
 def load_task(task: str | Path, overrides: Mapping[str, Any] | Iterable[Override] = ()) -> Task:
     """Load a task file (a path, or the name of a bundled task such as ``"reach"``).
 
+    A relative path is relative to the working directory (``os.getcwd()``), not to the
+    package: ``load_task("specs/reach.toml")`` works from a checkout's root only, while
+    ``load_task("reach")`` finds the bundled task from anywhere.  Paths inside the task
+    file (its ``spec``) are relative to the task file.
+
     ``overrides`` replace keys of the file, e.g. ``{"env.slip": 0.2, "train.episodes": 50}``
     (validated as if they were in the file).  Raises :class:`~sadsl.errors.TaskError`
     listing every problem, positioned in the file (or at the override).

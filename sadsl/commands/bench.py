@@ -13,7 +13,11 @@ __all__ = ["add_parser", "run"]
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
-        "bench", help="benchmark the RL backend (steps/s, evaluation, runs, the sweep)"
+        "bench",
+        help="benchmark the RL backend (steps/s, evaluation, runs, the sweep)",
+        description="Measure the RL backend on a task: training steps per second of both "
+        "engines, the cost of exact and sampled evaluation, and optionally a whole run or "
+        "the default sweep.",
     )
     p.add_argument(
         "--task",

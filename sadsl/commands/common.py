@@ -27,6 +27,7 @@ __all__ = [
     "UsageError",
     "add_max_locations",
     "add_overrides",
+    "announce_directory",
     "bounded",
     "err",
     "formula_limits",
@@ -47,8 +48,9 @@ class UsageError(Exception):
 class HelpFormatter(argparse.HelpFormatter):
     """Appends ``(default: ...)`` to every option whose default means something.
 
-    Unlike argparse's ``ArgumentDefaultsHelpFormatter`` it leaves out defaults of None and
-    False (flags, "not given"), and help texts that already say their default.
+    Unlike argparse's ``ArgumentDefaultsHelpFormatter`` it leaves out defaults of None,
+    False and [] (flags, "not given", repeatable options), and help texts that already
+    speak of their default.
     """
 
     def _get_help_string(self, action: argparse.Action) -> str | None:
@@ -56,8 +58,9 @@ class HelpFormatter(argparse.HelpFormatter):
         default = action.default
         if (
             "%(default)" in text
-            or "(default" in text
+            or "default" in text.lower()  # the text says it already
             or default is None
+            or default == []
             or default is False
             or default is argparse.SUPPRESS
             or default == ""
@@ -102,6 +105,16 @@ def formula_limits(args: argparse.Namespace) -> Iterator[None]:
 def err(text: str) -> None:
     """Print a message to stderr."""
     print(text, file=sys.stderr)
+
+
+def announce_directory(output: str | None) -> None:
+    """Say so on stderr when writing ``-o output`` will create its directory (the writer
+    creates missing directories; a typo in the path should not pass unnoticed)."""
+    if output in (None, "-"):
+        return
+    parent = Path(output).parent
+    if not parent.exists() and not parent.is_symlink():
+        err(f"sadsl: {parent} does not exist: creating it for {output}")
 
 
 def read_spec_text(path: str) -> str:

@@ -91,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
     if to_stdout:
         sys.stdout.write(dumps(compiled.to_dict(), args.compact) + "\n")
     else:
+        announce_directory(args.output)
         compiled.save(args.output, tables=args.tables, compact=args.compact)
     if args.dense == "auto" and not compiled.dense and compiled.space.finite_int:
         err(f"note: {args.spec}: {_left_out(compiled.n_locations, compiled.space)}")

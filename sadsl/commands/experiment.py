@@ -26,7 +26,13 @@ QUICK_SEEDS = 5  # --quick runs each task's first seeds only
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("experiment", help="run the paper's experiments (default: all four tasks)")
+    p = sub.add_parser(
+        "experiment",
+        help="run the paper's experiments (default: all four tasks)",
+        description="Run a sweep (tasks x methods x seeds x configurations) in parallel, "
+        "then aggregate it: summary tables, curves, plots and the claims' verdicts "
+        "(docs/experiments.md).  --resume continues an interrupted sweep.",
+    )
     p.add_argument(
         "tasks",
         nargs="*",

@@ -1,26 +1,39 @@
-"""``sadsl export SPEC --format hoa``: the compiled automaton for other tools (HOA v1)."""
+"""``sadsl export SPEC [--plain]``: the compiled automaton for other tools (HOA v1)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from .common import EXIT_OK, load_spec
+from .common import EXIT_OK, announce_directory, load_spec, task_path
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
-        "export", help="write a spec's automaton for other tools (HOA v1, e.g. for Spot)"
+        "export",
+        help="write a spec's automaton for other tools (HOA v1, e.g. for Spot)",
+        description="Write the compiled automaton of a spec (or of a task file's spec) in "
+        "the Hanoi Omega-Automata format (docs/interop.md), for Spot, Owl and other tools.",
     )
-    p.add_argument("spec", metavar="SPEC", help="the .sa spec file to export")
+    p.add_argument(
+        "spec",
+        metavar="SPEC",
+        help="the .sa spec file to export, or a task file (.toml) or a bundled task's name",
+    )
     p.add_argument(
         "--format",
         choices=["hoa"],
         default="hoa",
         help="hoa: a deterministic, complete Büchi automaton in the Hanoi Omega-Automata "
-        "format (the default and only format)",
+        "format (the only format)",
+    )
+    p.add_argument(
+        "--plain",
+        action="store_true",
+        help="leave out the sadsl-vars and sadsl-regions headers, for parsers that reject "
+        "headers they do not know (sadsl import then needs the declarations written by hand)",
     )
     p.add_argument("-o", "--output", metavar="FILE", help="write here (default: stdout)")
     p.set_defaults(func=run)
@@ -31,9 +44,17 @@ def run(args: argparse.Namespace) -> int:
     from ..interop import to_hoa
     from ..support.outputs import atomic_write_text
 
-    text = to_hoa(compile_spec(load_spec(args.spec), dense=False))
+    if args.spec.endswith(".sa"):
+        spec = load_spec(args.spec)
+    else:  # a task file or a bundled task: its spec
+        from ..api import load
+        from ..rl.tasks import read_task
+
+        spec = read_task(task_path(args.spec), load).spec
+    text = to_hoa(compile_spec(spec, dense=False), plain=args.plain)
     if args.output in (None, "-"):
         sys.stdout.write(text)
     else:
+        announce_directory(args.output)
         atomic_write_text(args.output, text)
     return EXIT_OK

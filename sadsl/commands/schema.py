@@ -33,5 +33,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         from ..support.outputs import atomic_write_text
 
+        announce_directory(args.output)
         atomic_write_text(args.output, text)
     return EXIT_OK

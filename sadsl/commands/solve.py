@@ -11,7 +11,13 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("solve", help="the optimal acceptance probability p* of a task")
+    p = sub.add_parser(
+        "solve",
+        help="the optimal acceptance probability p* of a task",
+        description="Solve a task's product MDP exactly (finite-horizon value iteration): "
+        "the best probability p* that any policy is accepted within the horizon, and the "
+        "optimal first actions.",
+    )
     p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
     p.add_argument(
         "--horizon",

@@ -12,7 +12,13 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("train", help="train one tabular Q-learner on a task")
+    p = sub.add_parser(
+        "train",
+        help="train one tabular Q-learner on a task",
+        description="Train one tabular Q-learner on a task with one reward method and seed, "
+        "evaluating its greedy policy exactly at every checkpoint; writes curve.csv, run.json "
+        "and q.npy under --out.",
+    )
     p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
     from ..rl.methods import method_names
 

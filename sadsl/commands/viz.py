@@ -207,6 +207,7 @@ def _automaton(args: argparse.Namespace, compiled: CompiledSpec) -> int:
     if args.output in (None, "-"):
         sys.stdout.write(to_dot(compiled, annotate=annotate, layout=args.layout))
     else:
+        announce_directory(args.output)
         render(compiled, args.output, annotate=annotate, layout=args.layout)
     return EXIT_OK
 
@@ -228,5 +229,6 @@ def _potential(
         )
     except ValueError as exc:
         raise UsageError(f"sadsl viz: {exc}") from None
+    announce_directory(args.output)
     save_figure(fig, args.output)
     return EXIT_OK

@@ -48,14 +48,19 @@ if TYPE_CHECKING:
 __all__ = ["expand_import", "from_hoa", "import_stub", "to_hoa"]
 
 
-def to_hoa(compiled: CompiledSpec | SymbolicAutomaton, name: str | None = None) -> str:
-    """HOA v1 text of a compiled spec (or a checked automaton): see docs/interop.md."""
+def to_hoa(
+    compiled: CompiledSpec | SymbolicAutomaton, name: str | None = None, *, plain: bool = False
+) -> str:
+    """HOA v1 text of a compiled spec (or a checked automaton): see docs/interop.md.
+    ``plain``: without the ``sadsl-vars`` and ``sadsl-regions`` headers, for parsers that
+    reject headers they do not know (hoa-utils 0.1.0 does)."""
     from .. import __version__
     from .hoa_write import write_hoa
 
     if isinstance(compiled, SymbolicAutomaton):
-        return write_hoa(compiled, name, __version__)
-    return write_hoa(compiled.automaton, name if name is not None else compiled.name, __version__)
+        return write_hoa(compiled, name, __version__, plain=plain)
+    title = name if name is not None else compiled.name
+    return write_hoa(compiled.automaton, title, __version__, plain=plain)
 
 
 def automaton_ir(auto: SymbolicAutomaton) -> Automaton:
@@ -115,11 +120,26 @@ def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+_STUB = """\
+# {path} has no sadsl-vars or sadsl-regions headers (another tool wrote it, or
+# 'sadsl export --plain'): declare the variables (and regions) its atomic propositions
+# talk about, e.g.
+#   var x : int [0, 10]
+#   region goal = x >= 8
+# bind each proposition below to a predicate over them, and delete the TODO line.
+TODO: declare the variables and regions (see above), then delete this line
+
+{body}
+"""
+
+
 def import_stub(text: str, path: str) -> str:
     """The ``.sa`` text that imports a HOA file written by sadsl, from its ``sadsl-`` headers.
 
     Variables and regions come from ``sadsl-vars:`` and ``sadsl-regions:``; every atomic
     proposition is bound to its own name read as a predicate (a region, or a comparison).
+    Without those headers the stub says what to fill in, in comments, above a ``TODO``
+    line that fails ``sadsl check`` with one error until it is done.
     """
     from ..syntax.hoa import parse_hoa
     from ..syntax.hoa_model import HoaAP, HoaOther
@@ -142,7 +162,10 @@ def import_stub(text: str, path: str) -> str:
         elif isinstance(h, HoaAP):
             aps = h.names
     binds = ", ".join(f"{format_name(a)} = {format_name(a) if a in regions else a}" for a in aps)
-    lines.append(f"\nautomaton from {_quote(path)}" + (f" with {binds}" if binds else ""))
+    body = f"automaton from {_quote(path)}" + (f" with {binds}" if binds else "")
+    if not lines and aps:  # no sadsl- headers: the user declares what the APs talk about
+        return _STUB.format(path=path, body=body)
+    lines.append(f"\n{body}")
     from ..syntax import format_spec, parse
 
     return format_spec(parse("\n".join(lines) + "\n", "<stub>"))  # canonical: fmt keeps it

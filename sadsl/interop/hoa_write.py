@@ -76,8 +76,11 @@ def state_labels(
     return [(t, labels[t]) for t in order]
 
 
-def write_hoa(auto: SymbolicAutomaton, name: str | None = None, version: str = "") -> str:
-    """The HOA text of ``auto`` (one accepting sink), see the module docstring."""
+def write_hoa(
+    auto: SymbolicAutomaton, name: str | None = None, version: str = "", *, plain: bool = False
+) -> str:
+    """The HOA text of ``auto`` (one accepting sink), see the module docstring; ``plain``
+    leaves out the ``sadsl-`` headers (for parsers that reject unknown headers)."""
     space = auto.space
     exprs, _ = atom_exprs([e.guard for e in auto.edges], auto.region_exprs)
     regions = [region_of(e, space, auto.regions) for e in exprs]
@@ -115,14 +118,14 @@ def write_hoa(auto: SymbolicAutomaton, name: str | None = None, version: str = "
         "Acceptance: 1 Inf(0)",
         "properties: " + " ".join(props),
     ]
-    if space.variables:
+    if space.variables and not plain:
         vars_ = [
             (v.name, v.kind, format_number(Fraction(v.lo)), format_number(Fraction(v.hi)))
             for v in space.variables
         ]
         lines.append("sadsl-vars: " + " ".join(hoa_string(x) for v in vars_ for x in v))
     needed = _needed_regions(auto, exprs)
-    if needed:
+    if needed and not plain:
         lines.append(
             "sadsl-regions: "
             + " ".join(f"{hoa_string(r)} {hoa_string(format_expr(e))}" for r, e in needed)

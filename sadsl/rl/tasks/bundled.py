@@ -39,9 +39,9 @@ def find_task(name_or_path: str | Path) -> Path:
         candidate = specs_dir() / f"{path.stem}.toml"
         if candidate.is_file():
             return candidate
-    raise TaskError.single(
-        "T001",
-        f"no task file {str(name_or_path)!r}",
-        None,
-        "give a path to a .toml file, or a bundled task: " + ", ".join(bundled_tasks()),
-    )
+    hint = "give a path to a .toml file, or a bundled task: " + ", ".join(bundled_tasks())
+    if not path.is_absolute() and path.parent != Path("."):
+        hint = f"a relative path is read from the working directory {Path.cwd()}; " + hint
+        if (specs_dir() / path.name).is_file():
+            hint += f" (the bundled {path.stem!r} is found by its name alone)"
+    raise TaskError.single("T001", f"no task file {str(name_or_path)!r}", None, hint)
