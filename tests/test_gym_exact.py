@@ -50,8 +50,8 @@ def sb3_or_skip() -> Any:
 def monte_carlo(
     env_id: str, act: Act, *, gamma: float = 1.0, seed: int = 0, **kwargs: Any
 ) -> tuple[int, float, float]:
-    """Accepted episodes out of ROLLOUTS, the mean and deviation of the discounted return (one episode per
-    copy of the vector env; ``act(obs_batch) -> actions``."""
+    """Accepted episodes out of ROLLOUTS, the mean and deviation of the discounted return
+    (one episode per copy of the vector env; ``act(obs_batch) -> actions``)."""
     envs = gym.make_vec(
         env_id, num_envs=ROLLOUTS, vectorization_mode="vector_entry_point", gamma=gamma, **kwargs
     )

@@ -8,7 +8,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_OK, UsageError, add_max_locations, err, formula_limits, load_spec
+from .common import (
+    EXIT_OK,
+    UsageError,
+    add_max_locations,
+    announce_directory,
+    err,
+    formula_limits,
+    load_spec,
+)
 
 __all__ = ["add_parser", "run"]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_OK
+from .common import EXIT_OK, announce_directory
 
 __all__ = ["add_parser", "run"]
 

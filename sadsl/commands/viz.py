@@ -14,6 +14,7 @@ from .common import (
     EXIT_TOOL,
     UsageError,
     add_max_locations,
+    announce_directory,
     err,
     formula_limits,
     load_spec,
