@@ -601,7 +601,8 @@ def test_every_g_code_is_documented() -> None:
     for path in (ROOT / "sadsl" / "gym").glob("*.py"):
         used |= set(re.findall(r'"(G0\d\d)"', path.read_text()))
     documented = set(re.findall(r"^\| (G0\d\d) \|", (ROOT / "docs/errors.md").read_text(), re.M))
-    assert used == documented == {f"G{i:03d}" for i in range(1, 20)}
+    assert used == documented
+    assert {f"G{i:03d}" for i in (*range(1, 20), *range(30, 34))} <= used
 
 
 @pytest.mark.parametrize("key", ["reward_scale", "d_max", "kappa"])

@@ -254,7 +254,7 @@ def test_task_names_values_table_and_errors() -> None:
     result = exact_evaluation("reach", lambda obs: np.full(len(obs["env"]), 8))
     assert result.acceptance == 0.0 and result.values.shape == (25, 17, 36)
     assert result.shaped_return == pytest.approx(0.0)  # standing still earns 0 with gamma = 1
-    with pytest.raises(GymArgumentError, match="G020"):
+    with pytest.raises(GymArgumentError, match="G030"):
         exact_acceptance(gym.make("CartPole-v1"), lambda obs: 0)
     car = SpecWrapper(
         gym.make("MountainCar-v0"),
@@ -265,10 +265,10 @@ def test_task_names_values_table_and_errors() -> None:
         valuation=lambda obs: {"pos": float(obs[0])},
         gamma=1.0,
     )
-    with pytest.raises(GymArgumentError, match="G021"):
+    with pytest.raises(GymArgumentError, match="G031"):
         exact_acceptance(car, lambda obs: 0)
     for bad in (lambda obs: np.full(len(obs["env"]), 99), lambda obs: np.ones((3, 3))):
-        with pytest.raises(GymArgumentError, match="G022"):
+        with pytest.raises(GymArgumentError, match="G032"):
             exact_acceptance(env, bad)
 
 
@@ -276,7 +276,7 @@ def test_acceptance_log_records_a_curve() -> None:
     log = AcceptanceLog("reach", every=10, target=0.5)
     assert log.record(0, lambda obs: np.full(len(obs["env"]), 8)) == 0.0
     assert not log.due(9) and log.due(10) and not log.reached
-    with pytest.raises(GymArgumentError, match="G023"):
+    with pytest.raises(GymArgumentError, match="G033"):
         AcceptanceLog("reach", every=0)
 
 

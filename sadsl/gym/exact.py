@@ -160,7 +160,7 @@ def _find_wrapper(
             outer.append(current)
         current = current.env
     raise fail(
-        "G020",
+        "G030",
         f"exact acceptance needs a sadsl.gym.SpecWrapper inside the env, got {env}",
         "use gym.make('sadsl/...', gamma=...) or wrap your env: SpecWrapper(env, spec, ...)",
     )
@@ -189,17 +189,17 @@ def _finite_mdp(wrapper: SpecWrapper) -> tuple[FiniteMDP, list[Any]]:
     obs, act = base.observation_space, base.action_space
     if isinstance(table, dict) and isinstance(obs, spaces.Discrete):
         if not isinstance(act, spaces.Discrete):
-            raise fail("G021", f"{base}: exact acceptance needs a Discrete action space")
+            raise fail("G031", f"{base}: exact acceptance needs a Discrete action space")
         n, start = int(obs.n), int(obs.start)
         dist = getattr(base, "initial_state_distrib", None)
         if dist is None or np.shape(dist) != (n,):
-            raise fail("G021", f"{base} has a table P but no initial_state_distrib")
+            raise fail("G031", f"{base} has a table P but no initial_state_distrib")
         mdp = from_transition_table(
             table, n, int(act.n), start=np.asarray(dist, dtype=np.float64), name=str(base)
         )
         return mdp, [np.int64(s + start) for s in range(n)]
     raise fail(
-        "G021",
+        "G031",
         f"exact acceptance needs a finite MDP under the spec wrapper; {base} is not a "
         "sadsl FiniteMDPEnv and has no transition table P over a Discrete space",
         "wrap a FiniteMDPEnv (sadsl.finite_mdp) or a toy-text env (FrozenLake, Taxi, ...)",

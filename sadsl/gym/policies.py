@@ -55,7 +55,7 @@ def _ask(policy: Policy, obs: Any, deterministic: bool) -> Any:
     if isinstance(policy, np.ndarray):
         if isinstance(obs, dict):
             raise fail(
-                "G022",
+                "G032",
                 "a policy table needs Discrete observations, the env observes a Dict",
                 "make the env with flatten=True, or pass a function of the observation",
             )
@@ -69,7 +69,7 @@ def _ask(policy: Policy, obs: Any, deterministic: bool) -> Any:
     if callable(policy):
         return policy(obs)
     raise fail(
-        "G022",
+        "G032",
         f"policy must be an SB3 model, a function of the observation or a numpy table, "
         f"got {type(policy).__name__}",
     )
@@ -82,7 +82,7 @@ def _distributions(model: Any, obs: Any) -> NDArray[np.float64]:
     policy = getattr(model, "policy", model)
     if not callable(getattr(policy, "get_distribution", None)):
         raise fail(
-            "G022",
+            "G032",
             f"deterministic=False needs a policy with action distributions, and "
             f"{type(policy).__name__} has none",
             "DQN acts greedily: evaluate it with deterministic=True",
@@ -97,21 +97,21 @@ def _checked(out: NDArray[Any], n: int, n_actions: int) -> NDArray[Any]:
     if out.ndim == 2 and out.shape == (n, n_actions) and out.dtype.kind == "f":
         dist = out.astype(np.float64)
         if not np.isfinite(dist).all() or (dist < 0).any():
-            raise fail("G022", "the policy returned probabilities that are negative or NaN")
+            raise fail("G032", "the policy returned probabilities that are negative or NaN")
         sums = dist.sum(axis=1)
         if (np.abs(sums - 1.0) > _TOLERANCE).any():
             worst = float(sums[np.argmax(np.abs(sums - 1.0))])
-            raise fail("G022", f"the policy's probabilities sum to {worst!r}, not 1")
+            raise fail("G032", f"the policy's probabilities sum to {worst!r}, not 1")
         normalised: NDArray[np.float64] = dist / sums[:, None]
         return normalised
     flat = out.reshape(-1) if out.ndim == 2 and out.shape[1] == 1 else out
     if flat.shape == (n,) and flat.dtype.kind in "iuf":
         actions = flat.astype(np.int64)
         if (actions != flat).any() or (actions < 0).any() or (actions >= n_actions).any():
-            raise fail("G022", f"the policy returned actions outside 0..{n_actions - 1}")
+            raise fail("G032", f"the policy returned actions outside 0..{n_actions - 1}")
         return actions
     raise fail(
-        "G022",
+        "G032",
         f"the policy answered {n} observations with an array of shape {list(out.shape)}",
         f"return {n} actions or a {n} x {n_actions} table of probabilities",
     )

@@ -53,9 +53,9 @@ class AcceptanceLog:
         deterministic: bool = True,
     ) -> None:
         if not isinstance(every, int) or isinstance(every, bool) or every < 1:
-            raise fail("G023", f"every must be a positive number of steps, got {every!r}")
+            raise fail("G033", f"every must be a positive number of steps, got {every!r}")
         if target is not None and not 0.0 <= float(target) <= 1.0:
-            raise fail("G023", f"target must be a probability, got {target!r}")
+            raise fail("G033", f"target must be a probability, got {target!r}")
         self.env, self.every, self.target = env, every, target
         self.deterministic = deterministic
         self.steps: list[int] = []
