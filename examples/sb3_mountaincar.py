@@ -73,6 +73,7 @@ def main() -> None:
     parser.add_argument("--algorithm", choices=["DQN", "PPO"], default="DQN")
     parser.add_argument("--steps", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=int, default=20, help="rollouts for the success rate")
     args = parser.parse_args()
     torch.set_num_threads(1)  # small networks: more threads only contend
     env = make_env()
@@ -83,10 +84,11 @@ def main() -> None:
         )  # fmt: skip
     else:
         model = PPO("MultiInputPolicy", env, gamma=GAMMA, seed=args.seed)
-    before = success_rate(model)
+    before = success_rate(model, args.episodes)
     model.learn(total_timesteps=args.steps)
+    after = success_rate(model, args.episodes)
     print(f"{args.algorithm}, {args.steps} steps: success {before:.2f} before, "
-          f"{success_rate(model):.2f} after (20 episodes)")  # fmt: skip
+          f"{after:.2f} after ({args.episodes} episodes)")  # fmt: skip
 
 
 if __name__ == "__main__":
