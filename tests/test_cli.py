@@ -172,9 +172,9 @@ def test_train_writes_a_run(tmp_path: Path) -> None:
     assert summary["engine"] == "python" and summary["episodes"] == 40
     assert (run_dir / "curve.csv").read_text().startswith("episode,steps,successes,")
     assert (run_dir / "q.npy").is_file()
-    # plain lines off a terminal, counting work: 40 episodes of 25 steps, and 9 checkpoints
-    # of 100 rollouts x 25 steps plus 612 product states x 25 steps (sadsl.experiments.work)
-    assert "reach/lavaei/seed 3: 161.2k/161.2k steps (100%)" in done.stderr
+    # plain lines off a terminal, counting episodes, the unit of the summary (issue 29)
+    assert "reach/lavaei/seed 3: 40/40 episodes (100%)" in done.stderr
+    assert "40 episodes, " in done.stdout
     assert "left" in done.stderr.splitlines()[0]  # an estimate of the time left
 
 

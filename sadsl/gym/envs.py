@@ -333,7 +333,7 @@ def _outer_time_limit(caller: FrameType | None) -> int | None:
     if caller is None or caller.f_code is not gym.envs.registration.make.__code__:
         return None
     value = caller.f_locals.get("max_episode_steps")
-    return None if value in (None, -1) else value  # type: ignore[no-any-return]
+    return None if value in (None, -1) else int(value)
 
 
 def register_tasks() -> None:
