@@ -299,3 +299,24 @@ def test_the_sb3_callback_logs_keeps_the_best_and_stops_at_a_target(tmp_path: An
     stop = ExactAcceptanceCallback(env, every=64, target=0.0)
     model.learn(total_timesteps=256, callback=stop)
     assert stop.log.steps == [model.num_timesteps - 1] or len(stop.log.steps) == 1
+
+
+def test_exact_acceptance_and_the_callback_module_import_no_torch_or_sb3() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "sys.modules['stable_baselines3'] = None  # as if not installed\n"
+        "import numpy as np, sadsl, sadsl.gym\n"
+        "v = sadsl.exact_acceptance('reach', lambda obs: np.full(len(obs['env']), 8))\n"
+        "import sadsl.gym.sb3 as m\n"
+        "assert not {'torch', 'stable_baselines3'} & {k for k, v in sys.modules.items() if v}\n"
+        "try:\n"
+        "    m.ExactAcceptanceCallback('reach')\n"
+        "except ImportError as exc:\n"
+        "    print(exc)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "pip install stable-baselines3" in done.stdout
