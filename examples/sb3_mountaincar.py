@@ -9,6 +9,10 @@ a finite MDP: see examples/sb3_reach.py).
 
     pip install 'sadsl[gym]' stable-baselines3
     python examples/sb3_mountaincar.py --steps 100000
+
+Measured (seed 0, DQN, 100,000 steps, a shared 2-core machine): success 0.00 before and
+0.10 after (20 episodes).  MountainCar needs a larger budget or tuned hyperparameters; the
+example shows the wiring, not a tuned result.
 """
 
 from __future__ import annotations

@@ -554,6 +554,7 @@ def test_cli_without_graphviz(
 ) -> None:
     monkeypatch.setenv("PATH", str(tmp_path / "nothing"))
     out = tmp_path / "pics" / "seq.png"
+    out.parent.mkdir()  # (a missing directory is announced on stderr: one more line)
     assert main(["viz", str(SPECS / "sequential.sa"), "-o", str(out)]) == 3
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "apt-get install graphviz" in err and "brew" in err

@@ -95,7 +95,7 @@ def exact_evaluation(
       undiscounted episode return that SB3 logs).
     """
     if isinstance(env, str | Path):
-        env = make_task_env(env, gamma=_task_discount(env))
+        env = make_task_env(env, gamma=task_discount(env))
     wrapper, outer, limit = _find_wrapper(env)
     steps = _horizon(wrapper, limit, horizon)
     mdp, obs_of = _finite_mdp(wrapper)
@@ -135,7 +135,8 @@ def exact_evaluation(
     )
 
 
-def _task_discount(task: str | Path) -> float:
+def task_discount(task: str | Path) -> float:
+    """The discount of a task's ``[train]`` (the ``gamma`` of its env here)."""
     from ..rl.tasks import find_task
     from .envs import _load
 
