@@ -8,7 +8,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_OK, UsageError, add_max_locations, err, formula_limits, load_spec
+from .common import (
+    EXIT_OK,
+    UsageError,
+    add_max_locations,
+    announce_directory,
+    err,
+    formula_limits,
+    load_spec,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -95,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
             check_json_memory(shape[0], shape[1:], limit)
         sys.stdout.write(dumps(compiled.to_dict(), args.compact) + "\n")
     else:
+        announce_directory(args.output)
         compiled.save(args.output, tables=args.tables, compact=args.compact, max_table_bytes=limit)
     if args.dense == "auto" and not compiled.dense and compiled.space.finite_int:
         err(f"note: {args.spec}: {_left_out(compiled.n_locations, compiled.space)}")

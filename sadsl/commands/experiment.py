@@ -26,7 +26,13 @@ QUICK_SEEDS = 5  # --quick runs each task's first seeds only
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("experiment", help="run the paper's experiments (default: all four tasks)")
+    p = sub.add_parser(
+        "experiment",
+        help="run the paper's experiments (default: all four tasks)",
+        description="Run a sweep (tasks x methods x seeds x configurations) in parallel, "
+        "then aggregate it: summary tables, curves, plots and the claims' verdicts "
+        "(docs/experiments.md).  --resume continues an interrupted sweep.",
+    )
     p.add_argument(
         "tasks",
         nargs="*",
@@ -211,10 +217,10 @@ def run(args: argparse.Namespace) -> int:
 
             load_claims(args.claims, methods=frozenset(method_names()))
         backend = _backend(args, n_jobs)
-        where = backend.description if backend is not None else f"{n_jobs} processes"
+        where = backend.description if backend is not None else processes(n_jobs)
         episodes = sum(j.episodes for j in jobs)
         err(f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {where} -> {out}")
-        bar = Progress(1, "experiment", unit="steps", parts=20)
+        bar = Progress(1, "experiment", unit="work", parts=20)  # sadsl.experiments.work
         t0 = time.perf_counter()
         try:
             result = run_sweep(
@@ -262,6 +268,11 @@ def run(args: argparse.Namespace) -> int:
         return 130
     print(f"done in {wall:.1f} s; wrote " + ", ".join(str(p) for p in paths))
     return EXIT_OK
+
+
+def processes(n: int) -> str:
+    """``1 process``, ``2 processes``."""
+    return f"{n} process" if n == 1 else f"{n} processes"
 
 
 def _backend(args: argparse.Namespace, n_jobs: int) -> Any:

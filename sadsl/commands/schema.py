@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import EXIT_OK
+from .common import EXIT_OK, announce_directory
 
 __all__ = ["add_parser", "run"]
 
@@ -33,5 +33,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         from ..support.outputs import atomic_write_text
 
+        announce_directory(args.output)
         atomic_write_text(args.output, text)
     return EXIT_OK

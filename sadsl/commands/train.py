@@ -12,7 +12,13 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("train", help="train one tabular Q-learner on a task")
+    p = sub.add_parser(
+        "train",
+        help="train one tabular Q-learner on a task",
+        description="Train one tabular Q-learner on a task with one reward method and seed, "
+        "evaluating its greedy policy exactly at every checkpoint; writes curve.csv, run.json "
+        "and q.npy under --out.",
+    )
     p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
     from ..rl.methods import method_names
 
@@ -59,7 +65,6 @@ def run(args: argparse.Namespace) -> int:
 
     from ..experiments.progress import Progress
     from ..experiments.run import run_dir_name, train, write_run
-    from ..experiments.work import run_work
     from ..rl.product import build_product
 
     task = load_task_args(args, {"episodes": ("--episodes", "train.episodes")})
@@ -68,24 +73,16 @@ def run(args: argparse.Namespace) -> int:
         task = task.configured(args.configuration)
     episodes = task.train.episodes_of(args.method)
     product = build_product(task)
-    cfg = task.train
-    work = run_work(
-        episodes=episodes,
-        every=cfg.eval_every,
-        episode_steps=product.horizon,
-        horizon=product.horizon,
-        rollouts=cfg.eval_rollouts,
-        product_states=product.n_states,
-    )
+    # one unit, the episode, in the bar and the summary (not the sweep's work units)
     progress = Progress(
-        work.total,
+        episodes,
         f"{task.name}/{args.method}/seed {args.seed}",
-        unit="steps",
+        unit="episodes",
         enabled=not args.quiet,
     )
 
     def report(done: int, _total: int, exact: float) -> None:
-        progress.update(work.done(done), exact=exact)
+        progress.update(done, exact=exact)
 
     try:
         record = train(
@@ -105,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     lines = [
         f"{task.name} / {args.method} / seed {args.seed}: final exact acceptance "
         f"{s['final_exact_acceptance']:.4f} (p* = {record.p_star:.6f})",
-        f"  {s['steps']} steps in {s['train_seconds']:.2f} s "
+        f"  {record.episodes} episodes, {s['steps']} steps in {s['train_seconds']:.2f} s "
         f"({s['steps_per_second']:,.0f} steps/s, {record.engine} engine); "
         f"evaluation {s['eval_seconds']:.2f} s",
         f"  evaluation split: rollouts {s['sampled_seconds']:.2f} s, "

@@ -14,6 +14,7 @@ from .common import (
     EXIT_TOOL,
     UsageError,
     add_max_locations,
+    announce_directory,
     err,
     formula_limits,
     load_spec,
@@ -207,6 +208,7 @@ def _automaton(args: argparse.Namespace, compiled: CompiledSpec) -> int:
     if args.output in (None, "-"):
         sys.stdout.write(to_dot(compiled, annotate=annotate, layout=args.layout))
     else:
+        announce_directory(args.output)
         render(compiled, args.output, annotate=annotate, layout=args.layout)
     return EXIT_OK
 
@@ -228,5 +230,6 @@ def _potential(
         )
     except ValueError as exc:
         raise UsageError(f"sadsl viz: {exc}") from None
+    announce_directory(args.output)
     save_figure(fig, args.output)
     return EXIT_OK
