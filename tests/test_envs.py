@@ -23,6 +23,7 @@ from sadsl.rl.envs import MDPError
 from sadsl.rl.learners import (
     TIE_POOL,
     exact_acceptance,
+    greedy_policy,
     policy_q,
     product_tables,
     sampled_acceptance,
@@ -279,7 +280,8 @@ def test_exact_evaluation_agrees_with_sampled_rollouts(name: str) -> None:
     rng = np.random.default_rng(11)
     q = rng.integers(0, 3, (product.n_states * product.horizon, product.n_actions)).astype(float)
     pool = rng.random(TIE_POOL)
-    exact = exact_acceptance(tables, q, pool, True)
+    chosen = policy_q(greedy_policy(q, pool), product.n_actions)  # the rollouts' policy
+    exact = exact_acceptance(tables, chosen, None, True)
     n = 20_000
     hits = sampled_acceptance(
         tables, q, pool, rng.random((n, product.horizon)), True, rng.random(n)

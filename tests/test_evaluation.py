@@ -1,6 +1,9 @@
 """The evaluation kernels (issue 13) against the dense evaluator they replaced and a
 backward dynamic programme, on every paper task and on random small finite MDPs, for
-both state layouts ((s, q) and (t, s, q)), in both engines; and the reuse of exact values.
+both state layouts ((s, q) and (t, s, q)), in both engines; the exact estimator of
+issue 24 (ties averaged uniformly, or the first maximiser) against a dense stochastic
+oracle and, without ties, against the previous estimator to the bit; and the reuse of
+exact values.
 """
 
 from __future__ import annotations
@@ -19,7 +22,13 @@ from sadsl.experiments.run import train
 from sadsl.rl import build_product
 from sadsl.rl.learners import TIE_POOL, greedy_policy, product_tables
 from sadsl.rl.learners.dense import dense_exact_acceptance
-from sadsl.rl.learners.evaluate import Evaluator, greedy_caches, to_published, to_storage
+from sadsl.rl.learners.evaluate import (
+    Evaluator,
+    exact_acceptance,
+    greedy_caches,
+    to_published,
+    to_storage,
+)
 from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
 from sadsl.rl.learners.tables import ProductTables, start_cumulative
 from sadsl.rl.rewards import reward_tables
@@ -46,24 +55,55 @@ def backward_value(tables: ProductTables, q: np.ndarray, pool: np.ndarray, tis: 
     return float(np.dot(t.start_probs, value[t.starts]))
 
 
-def evaluators(tables: ProductTables, q: np.ndarray, pool: np.ndarray, tis: bool) -> list[Any]:
+def uniform_value(tables: ProductTables, q: np.ndarray, tis: bool) -> float:
+    """The oracle of the exact estimator: P(accepted within the horizon) of the greedy
+    policy that takes each of a row's k maximisers with probability 1/k, by backward
+    induction over the dense stochastic policy (another algorithm than the forward mass
+    propagation, over the same tables)."""
+    t = tables
+    n, a, k = t.n_states, t.n_actions, t.n_outcomes
+    ties = q == q.max(axis=1, keepdims=True)
+    weights = ties / ties.sum(axis=1, keepdims=True)
+    ns = t.next_state.reshape(n, a, k)
+    pr = t.probs.reshape(n, a, k)
+    value = np.zeros(n)
+    for step in range(t.horizon - 1, -1, -1):
+        w = weights[step * n : (step + 1) * n] if tis else weights
+        gain = np.where(t.accept[ns], 1.0, np.where(t.stop[ns], 0.0, value[ns]))
+        value = (w[:, :, None] * pr * gain).sum(axis=(1, 2))
+    return float(np.dot(t.start_probs, value[t.starts]))
+
+
+def evaluators(
+    tables: ProductTables, q: np.ndarray, pool: np.ndarray, tis: bool, ties: str = "uniform"
+) -> list[Any]:
     """One evaluator per engine, at a checkpoint of the greedy policy of ``q``."""
     flat, m, c, f, masks = greedy_caches(q, tables.n_states)
-    numba = Evaluator(tables, tis, "numba")
+    numba = Evaluator(tables, tis, "numba", ties)
     numba.checkpoint(flat, m, c.astype(np.int8), f.astype(np.int8), masks, pool)
-    python = Evaluator(tables, tis, "python")
+    python = Evaluator(tables, tis, "python", ties)
     python.checkpoint(flat.tolist(), m.tolist(), c.tolist(), f.tolist(), [], pool.tolist())
     return [numba, python]
 
 
 def check_all(tables: ProductTables, q: np.ndarray, pool: np.ndarray, tis: bool) -> float:
-    values = [ev.exact() for ev in evaluators(tables, q, pool, tis)]
-    dense = dense_exact_acceptance(tables, q, pool, tis)
-    # bit for bit: the same sums in the same order (the evaluator caps the probability
-    # at 1, where a few million products round past it)
-    assert values == [min(dense, 1.0)] * 2
-    assert dense == pytest.approx(backward_value(tables, q, pool, tis), abs=1e-12)
-    return dense
+    """The estimator in both engines: ``first`` is the previous estimator's value with a
+    pool of zeros (its dense sweep), bit for bit (the same sums in the same order; the
+    evaluator caps the probability at 1, where a few million products round past it);
+    ``uniform`` is the tie average, equal in both engines to the bit and to the oracle."""
+    zeros = np.zeros(TIE_POOL)
+    first = [ev.exact() for ev in evaluators(tables, q, pool, tis, "first")]
+    dense = dense_exact_acceptance(tables, q, zeros, tis)
+    assert first == [min(dense, 1.0)] * 2
+    assert dense == pytest.approx(backward_value(tables, q, zeros, tis), abs=1e-12)
+    uniform = [ev.exact() for ev in evaluators(tables, q, pool, tis)]
+    assert uniform[0] == uniform[1]
+    assert uniform[0] == pytest.approx(min(uniform_value(tables, q, tis), 1.0), abs=1e-12)
+    no_ties = q + np.arange(q.shape[1]) * 1e-3  # the previous estimator, to the bit
+    assert [ev.exact() for ev in evaluators(tables, no_ties, pool, tis)] == [
+        min(dense_exact_acceptance(tables, no_ties, pool, tis), 1.0)
+    ] * 2
+    return uniform[0]
 
 
 @pytest.mark.parametrize("tis", [False, True], ids=["s-q", "t-s-q"])
@@ -162,7 +202,11 @@ def test_sampled_rollouts_on_random_mdps(case: Any) -> None:
         assert hits[0] == 300 * exact
 
 
-def test_reused_only_when_the_policy_is_unchanged_where_it_was_read() -> None:
+@pytest.mark.parametrize("ties", ["uniform", "first"])
+@pytest.mark.parametrize("engine", [0, 1], ids=["numba", "python"])
+def test_reused_only_when_the_maximisers_are_unchanged_where_it_was_read(
+    ties: str, engine: int
+) -> None:
     task = load_task(SPECS / "reach.toml")
     tis = task.train.time_in_state
     tables = product_tables(build_product(task))
@@ -170,50 +214,61 @@ def test_reused_only_when_the_policy_is_unchanged_where_it_was_read() -> None:
     q = train(task, "symbolic", 0, episodes=400).q
     assert q is not None
     rng = np.random.default_rng(4)
-    pool = rng.random(TIE_POOL)
-    ev = evaluators(tables, q, pool, tis)[0]
+    ev = evaluators(tables, q, rng.random(TIE_POOL), tis, ties)[engine]
     first = ev.exact()
     assert (ev.full, ev.reused) == (1, 0)
-    tied, other = ev._read
-    assert tied + other > 0
-    rows = ev._trace[0]
-    stored = [int(r) for r in rows[:tied]] + [int(r) for r in rows[len(rows) - other :]]
+    assert ev._read > 0
+    stored = [int(r) for r in ev._rows[: ev._read]]
     read = {(r % horizon) * n + r // horizon for r in stored}  # the published rows
-    # the same tables and pool: reused
+    # the same tables, a new pool (the estimator draws nothing): reused
+    ev.checkpoint(*caches(q, tables, engine), rng.random(TIE_POOL))
     assert ev.exact() == first and ev.reused == 1
     # a row the sweep never read changes: still reused, and still the exact value
     unread = sorted(set(range(q.shape[0])) - read)
     assert unread
     q2 = q.copy()
     q2[unread[0]] = np.arange(tables.n_actions)[::-1]
-    ev.checkpoint(*_numba_caches(q2, tables), pool)
+    ev.checkpoint(*caches(q2, tables, engine), rng.random(TIE_POOL))
     assert ev.exact() == first and ev.reused == 2
-    assert dense_exact_acceptance(tables, q2, pool, tis) == first
-    # a read row changes its greedy action: evaluated afresh
+    assert exact_acceptance(tables, q2, None, tis, ties) == first
+    # read rows change their values but keep their maximisers: reused
+    q4 = q.copy()
+    rows = sorted(read)
+    q4[rows] = np.where(q[rows] == q[rows].max(axis=1, keepdims=True), q[rows] + 1, q[rows])
+    ev.checkpoint(*caches(q4, tables, engine), rng.random(TIE_POOL))
+    assert ev.exact() == first and ev.reused == 3
+    # a read row changes its maximisers: evaluated afresh
     row = min(read)
     q3 = q.copy()
     q3[row] = 0.0
-    q3[row, (int(greedy_policy(q, pool)[row]) + 1) % tables.n_actions] = 1.0
-    ev.checkpoint(*_numba_caches(q3, tables), pool)
-    assert ev.exact() == dense_exact_acceptance(tables, q3, pool, tis)
+    q3[row, (int(np.argmax(q[row])) + 1) % tables.n_actions] = 1.0
+    ev.checkpoint(*caches(q3, tables, engine), rng.random(TIE_POOL))
+    assert ev.exact() == exact_acceptance(tables, q3, None, tis, ties)
     assert ev.full == 2
+    # and back: evaluated afresh again, to the first value
+    ev.checkpoint(*caches(q, tables, engine), rng.random(TIE_POOL))
+    assert ev.exact() == first and ev.full == 3
 
 
-def _numba_caches(q: np.ndarray, tables: ProductTables) -> tuple[Any, ...]:
+def caches(q: np.ndarray, tables: ProductTables, engine: int = 0) -> tuple[Any, ...]:
+    """The row caches of ``q`` as the numba (0) or the reference (1) engine keeps them."""
     flat, m, c, f, masks = greedy_caches(q, tables.n_states)
+    if engine:
+        return flat.tolist(), m.tolist(), c.tolist(), f.tolist(), []
     return flat, m, c.astype(np.int8), f.astype(np.int8), masks
 
 
-def test_a_new_pool_breaks_ties_anew_so_untrained_rows_are_evaluated_afresh() -> None:
+def test_an_untrained_table_is_reused_whatever_the_pool() -> None:
     task = load_task(SPECS / "reach.toml")
     tables = product_tables(build_product(task))
     q = np.zeros((tables.n_states * tables.horizon, tables.n_actions))
     rng = np.random.default_rng(9)
     ev = evaluators(tables, q, rng.random(TIE_POOL), True)[0]
-    ev.exact()
-    ev.checkpoint(*_numba_caches(q, tables), rng.random(TIE_POOL))
-    ev.exact()
-    assert (ev.full, ev.reused) == (2, 0)
+    value = ev.exact()
+    ev.checkpoint(*caches(q, tables), rng.random(TIE_POOL))
+    assert ev.exact() == value
+    assert (ev.full, ev.reused) == (1, 1)
+    assert value == pytest.approx(uniform_value(tables, q, True), abs=1e-12)
 
 
 # -- the engines' caches -------------------------------------------------------------------
@@ -265,7 +320,11 @@ def test_rows_too_wide_for_a_mask_scan_the_q_row() -> None:
     pool = rng.random(TIE_POOL)
     flat, m, c, f, masks = greedy_caches(q)
     assert masks.size == 0
+    zeros = np.zeros(TIE_POOL)
+    ev = Evaluator(tables, False, ties="first")
+    ev.checkpoint(flat, m, c.astype(np.int8), f.astype(np.int8), masks, pool)
+    assert ev.exact() == dense_exact_acceptance(tables, q, zeros)
+    assert ev.exact() == pytest.approx(backward_value(tables, q, zeros, False), abs=1e-12)
     ev = Evaluator(tables, False)
     ev.checkpoint(flat, m, c.astype(np.int8), f.astype(np.int8), masks, pool)
-    assert ev.exact() == dense_exact_acceptance(tables, q, pool)
-    assert ev.exact() == pytest.approx(backward_value(tables, q, pool, False), abs=1e-12)
+    assert ev.exact() == pytest.approx(uniform_value(tables, q, False), abs=1e-12)

@@ -243,10 +243,10 @@ def test_exact_evaluation_agrees_with_sampling() -> None:
     for _ in range(3):
         q = rng.integers(0, 3, (product.n_states, 9)).astype(float)  # with many ties
         pool = rng.random(TIE_POOL)
-        exact = exact_acceptance(tables, q, pool)
+        policy = greedy_policy(q, pool)  # the policy the pool picks (rollouts break ties so)
+        exact = exact_acceptance(tables, policy_q(policy, 9))
         n = 20_000
         hits = sampled_acceptance(tables, q, pool, rng.random((n, product.horizon)))
-        policy = greedy_policy(q, pool)
         assert exact == pytest.approx(brute_policy_value(product, grid_of(task), policy), abs=1e-12)
         lo, hi = wilson(hits, n, z=3.29)  # 99.9 %: a false alarm once in a thousand runs
         assert lo <= exact <= hi, (exact, hits / n)
@@ -395,8 +395,9 @@ def test_exact_evaluation_with_time_in_the_state() -> None:
     tables = product_tables(product)
     rng = np.random.default_rng(3)
     pool = rng.random(TIE_POOL)
-    exact = exact_acceptance(tables, q, pool, True)
-    policy = greedy_policy(q, pool).reshape(product.horizon, product.n_states)
+    chosen = greedy_policy(q, pool)  # the policy the pool picks (rollouts break ties so)
+    exact = exact_acceptance(tables, policy_q(chosen, product.n_actions), None, True)
+    policy = chosen.reshape(product.horizon, product.n_states)
     g = grid_of(task)
 
     @functools.cache

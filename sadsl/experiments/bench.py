@@ -81,7 +81,7 @@ def _evaluation(task: Task, episodes: int, repeat: int) -> dict[str, float]:
         ev.exact()  # warm-up (numba loads its cache)
 
         def fresh(ev: Evaluator = ev) -> None:
-            ev._read = (-1, 0)  # forget the previous propagation: evaluate afresh
+            ev._read = -1  # forget the previous propagation: evaluate afresh
             ev.exact()
 
         def old(q: Any = q, pool: Any = pool) -> None:

@@ -1,22 +1,20 @@
 """Evaluating greedy policies: sampled rollouts (the paper's estimate) and the exact
 acceptance probability on the known model; Wilson intervals (SEMANTICS.md 7.3).
 
-Both kernels are written once over flat tables and run by the two engines like the
-training kernel (:mod:`sadsl.rl.learners.jit`).  Ties between greedy actions are broken
-by a pool of uniforms drawn per checkpoint: row ``i`` reads ``pool[(i * MIX) % 4096]`` and
-takes the ``floor(u * n_ties)``-th maximising action, where ``i`` is the row's key
-``t * n_states + x`` (``x`` without time).  The kernels write ``(i * MIX) & 4095``: the
-product is never negative, so it is the same residue.
+The rollouts kernel is written once over flat tables and run by the two engines like the
+training kernel (:mod:`sadsl.rl.learners.jit`).  Ties between greedy actions in rollouts
+are broken by a pool of uniforms drawn per checkpoint: row ``i`` reads
+``pool[(i * MIX) % 4096]`` and takes the ``floor(u * n_ties)``-th maximising action, where
+``i`` is the row's key ``t * n_states + x`` (``x`` without time).  The kernel writes
+``(i * MIX) & 4095``: the product is never negative, so it is the same residue.  The
+kernels compute the greedy action of each row they visit from the engines' exact row
+caches (maximum, number of maximising actions, first maximiser, tie mask), reading the Q
+row only to find a tied maximiser, so no checkpoint pays for rows its policy never
+reaches.
 
-The kernels compute the greedy action of each row they visit from the engines' exact row
-caches (maximum, number of maximising actions, first maximiser), reading the Q row only
-to find a tied maximiser, so no checkpoint pays for rows its policy never reaches.  Exact
-evaluation propagates probability mass forward from the start
-distribution, only over the states that hold mass, in state order (so the sums are those
-of a dense sweep, to the last bit), drops mass that can no longer be accepted within the
-horizon, and stops once no mass is left.  It records the rows it read and the actions
-taken there; at the next checkpoint, if the policy takes the same actions there, the
-propagation would repeat itself exactly, so its value is reused.
+The exact value draws nothing: :mod:`sadsl.rl.learners.exact` averages ties uniformly
+(or takes the first maximiser, for learners that break ties so) and reuses its value
+while the maximisers of the rows it read are unchanged.
 """
 
 from __future__ import annotations
@@ -28,6 +26,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .exact import KERNELS as EXACT_KERNELS
+from .exact import REFERENCE as EXACT_REFERENCE
+from .exact import uniform_mixture
 from .jit import njit, reference
 from .rows import LIST_HELPERS, MASK_ACTIONS, greedy_rank, nth_bit, tied_action
 from .tables import ProductTables
@@ -52,7 +53,8 @@ __all__ = [
 Z95 = 1.959964
 TIE_POOL = 4096  # tie-breaking uniforms per checkpoint, spread over states by hashing
 MIX = 2654435761  # odd: (state * MIX) % TIE_POOL is a bijection on residues
-TRACE_LIMIT = 1 << 24  # (state, action) pairs an evaluation remembers for reuse, at most
+TRACE_LIMIT = 1 << 24  # rows an exact evaluation remembers for reuse, at most
+_NONE = np.zeros(0, dtype=np.int64)  # no trace
 
 
 def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
@@ -226,144 +228,7 @@ def rollouts_kernel(
     return accepted
 
 
-def exact_kernel(
-    NS: Any,
-    P: Any,
-    NEED: Any,
-    STARTS: Any,
-    PROBS0: Any,
-    Q: Any,
-    M: Any,
-    C: Any,
-    F: Any,
-    T: Any,
-    pool: Any,
-    tis: bool,
-    n_states: int,
-    horizon: int,
-    n_actions: int,
-    n_outcomes: int,
-    cur: Any,
-    nxt: Any,
-    rows: Any,
-    acts: Any,
-) -> tuple[float, int, int]:
-    """The probability that the greedy policy's run is accepted within the horizon, and
-    how many rows it read where actions tied and where they did not.  Those rows and the
-    actions taken are recorded in ``rows`` and ``acts``: tied rows from the front, the
-    others from the back (the tied ones are the likely to change); -1 rows when the
-    arrays are too short.
-
-    A sweep over the states that hold mass, in state order, step after step (the sums are
-    those of a dense sweep, to the last bit).  ``NEED[x]`` is -1 where entering ``x``
-    accepts, else the fewest steps from ``x`` to acceptance under any policy (more than
-    the horizon where the run stops there); mass is never sent to a state from which
-    acceptance needs more steps than remain: it could never be accepted, and neither
-    could anything it flows into, so no sum changes.  ``cur`` and
-    ``nxt`` hold zeros on entry and are left so.
-    """
-    masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
-    lo = n_states
-    hi = -1
-    for j in range(len(STARTS)):
-        s = STARTS[j]
-        cur[s] += PROBS0[j]
-        if s < lo:
-            lo = s
-        if s > hi:
-            hi = s
-    accepted = 0.0
-    n_tied = n_other = 0
-    back = len(rows) - 1
-    for t in range(horizon):
-        if hi < lo:
-            break
-        left = horizon - t - 1  # steps that remain after this one
-        lo2 = n_states
-        hi2 = -1
-        for s in range(lo, hi + 1):
-            m = cur[s]
-            if m == 0.0:
-                continue
-            cur[s] = 0.0
-            qi = s * horizon + t if tis else s
-            key = t * n_states + s if tis else s
-            c = C[qi]
-            a = greedy_rank(c, F[qi], pool[(key * 2654435761) & 4095], n_actions)
-            if a < 0:  # a partial tie: the (-1 - a)-th maximiser
-                if masks:
-                    a = nth_bit(T[qi], F[qi], -1 - a)
-                else:
-                    a = tied_action(Q, M[qi], F[qi], qi * n_actions, -1 - a, n_actions)
-            if n_tied < 0 or n_tied + n_other > back:
-                n_tied = -1
-            elif c > 1:
-                rows[n_tied] = qi
-                acts[n_tied] = a
-                n_tied += 1
-            else:
-                rows[back - n_other] = qi
-                acts[back - n_other] = a
-                n_other += 1
-            base = (s * n_actions + a) * n_outcomes
-            for k in range(base, base + n_outcomes):
-                p = P[k]
-                if p == 0.0:
-                    continue
-                s2 = NS[k]
-                need = NEED[s2]
-                if need < 0:
-                    accepted += m * p
-                elif need <= left:
-                    nxt[s2] += m * p
-                    if s2 < lo2:
-                        lo2 = s2
-                    if s2 > hi2:
-                        hi2 = s2
-        cur, nxt = nxt, cur
-        lo, hi = lo2, hi2
-    for s in range(lo, hi + 1):  # mass left at the horizon
-        cur[s] = 0.0
-    return accepted, n_tied, n_other
-
-
-def same_actions_kernel(
-    Q: Any,
-    M: Any,
-    C: Any,
-    F: Any,
-    T: Any,
-    pool: Any,
-    tis: bool,
-    n_states: int,
-    horizon: int,
-    n_actions: int,
-    rows: Any,
-    acts: Any,
-    n_tied: int,
-    n_other: int,
-) -> bool:
-    """Whether the greedy policy takes action ``acts[i]`` in row ``rows[i]`` for the
-    ``n_tied`` first and the ``n_other`` last entries (those :func:`exact_kernel` wrote):
-    the tied rows first, as they are the likely to change."""
-    masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
-    last = len(rows) - 1
-    for i in range(n_tied + n_other):
-        j = i if i < n_tied else last - (i - n_tied)
-        qi = rows[j]
-        key = (qi % horizon) * n_states + qi // horizon if tis else qi
-        a = greedy_rank(C[qi], F[qi], pool[(key * 2654435761) & 4095], n_actions)
-        if a < 0:
-            if masks:
-                a = nth_bit(T[qi], F[qi], -1 - a)
-            else:
-                a = tied_action(Q, M[qi], F[qi], qi * n_actions, -1 - a, n_actions)
-        if a != acts[j]:
-            return False
-    return True
-
-
-_KERNELS = (rollouts_kernel, exact_kernel, same_actions_kernel)
+_KERNELS = (rollouts_kernel,)
 _COMPILED: dict[str, Callable[..., Any]] = {k.__name__: njit(k) for k in _KERNELS}
 _REFERENCE: dict[str, Callable[..., Any]] = {
     k.__name__: reference(k, **LIST_HELPERS) for k in _KERNELS
@@ -373,67 +238,103 @@ _REFERENCE: dict[str, Callable[..., Any]] = {
 class Evaluator:
     """Exact and sampled evaluation of one run's greedy policies, checkpoint after checkpoint.
 
-    ``engine`` is ``"numba"`` (arrays: the numba engine's Q, M, C, F) or ``"python"``
+    ``engine`` is ``"numba"`` (arrays: the numba engine's Q, M, C, F, T) or ``"python"``
     (lists: the reference engine's).  :meth:`checkpoint` fixes a checkpoint's tables and
-    tie-breaking pool; the kernels compute the greedy action of each row they visit.
-    :meth:`exact` reuses the previous exact value when the policy takes the same actions
-    in every row the previous propagation read (``reused`` counts those checkpoints,
-    ``full`` the others).
+    the pool that breaks ties in the sampled rollouts; the kernels compute the greedy
+    action of each row they visit.  :meth:`exact` is the exact estimator of
+    :mod:`sadsl.rl.learners.exact` (``ties``: ``"uniform"``, the expected acceptance of the
+    learner that breaks ties at random, or ``"first"``, the lowest maximiser); it reuses
+    the previous value when no row the previous propagation read has changed its
+    maximisers (``reused`` counts those checkpoints, ``full`` the others).
     """
 
-    def __init__(self, tables: ProductTables, time_in_state: bool, engine: str = "numba") -> None:
+    def __init__(
+        self,
+        tables: ProductTables,
+        time_in_state: bool,
+        engine: str = "numba",
+        ties: str = "uniform",
+    ) -> None:
+        if ties not in ("uniform", "first"):
+            raise ValueError(f"ties must be 'uniform' or 'first', not {ties!r}")
         self.tables = tables
         self.tis = bool(time_in_state)
+        self.first = ties == "first"
         self.lists = engine == "python"
         self.kernels = _REFERENCE if self.lists else _COMPILED
+        self.exact_kernels = EXACT_REFERENCE if self.lists else EXACT_KERNELS
         t = tables
         arrays: tuple[NDArray[Any], ...] = (
             t.next_state, t.probs, t.cum, t.accept, t.stop, t.entry_steps,
             t.starts, t.start_probs, t.start_cum,
         )  # fmt: skip
         self._tables: tuple[Any, ...] = tuple(a.tolist() for a in arrays) if self.lists else arrays
+        uns, up, width = uniform_mixture(t.next_state, t.probs, t.n_actions, t.n_outcomes)
+        if self.first:
+            width = 0
+        self._uniform: tuple[Any, ...] = (
+            (uns.tolist(), up.tolist(), width) if self.lists else (uns, up, width)
+        )
         n = t.n_states
-        capacity = min(n * t.horizon, TRACE_LIMIT)
-        small = np.int8 if t.n_actions < 2**7 else (np.int16 if t.n_actions < 2**15 else np.int32)
+        self._n_rows = n * (t.horizon if self.tis else 1)
+        self._record = self._n_rows <= TRACE_LIMIT and (self.first or t.n_actions <= MASK_ACTIONS)
         if self.lists:
             self._scratch: tuple[Any, ...] = ([0.0] * n, [0.0] * n)
-            self._trace: tuple[Any, Any] = ([0] * capacity, [0] * capacity)
         else:
             self._scratch = (np.zeros(n), np.zeros(n))
-            self._trace = (np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=small))
+        self._snap: Any = None  # per row: the key the last propagation read, or -1
+        self._rows: Any = None  # the rows it read
         self._greedy: tuple[Any, ...] = ()
-        self._read = (-1, 0)  # tied and other rows the last propagation read (-1: unknown)
+        self._read = -1  # rows the last propagation read (-1: none, or not recorded)
         self._value = math.nan
         self.full = self.reused = 0
 
     def checkpoint(self, Q: Any, M: Any, C: Any, F: Any, T: Any, pool: Any) -> None:
         """Evaluate the greedy policy of the engine's current tables (``Q`` and its row
-        caches), ties broken by this checkpoint's ``pool``, until the next checkpoint."""
+        caches) until the next checkpoint; ``pool`` breaks ties in sampled rollouts."""
         self._greedy = (Q, M, C, F, T, pool)
 
     def _sizes(self) -> tuple[bool, int, int, int]:
         t = self.tables
         return self.tis, t.n_states, t.horizon, t.n_actions
 
+    def _trace(self, keys: Any) -> tuple[Any, Any]:
+        """``SNAP`` and ``ROWS`` of :func:`~sadsl.rl.learners.exact.exact_kernel` (empty
+        when no trace is kept), made at the first exact value (typed like the keys)."""
+        if self._snap is None:
+            if not self._record:
+                self._snap, self._rows = ([], []) if self.lists else (_NONE, _NONE)
+            elif self.lists:
+                self._snap, self._rows = [-1] * self._n_rows, [0] * self._n_rows
+            else:
+                dtype = keys.dtype if len(keys) == self._n_rows else np.int64
+                self._snap = np.full(self._n_rows, -1, dtype=dtype)
+                self._rows = np.zeros(self._n_rows, dtype=np.int64)
+        return self._snap, self._rows
+
     def exact(self) -> float:
         """The exact acceptance probability of the current greedy policy."""
-        k, greedy = self.kernels, self._greedy
-        rows, acts = self._trace
-        n_tied, n_other = self._read
-        if n_tied >= 0 and k["same_actions_kernel"](
-            *greedy, *self._sizes(), rows, acts, *self._read
+        k = self.exact_kernels
+        Q, M, C, F, T, _pool = self._greedy
+        keys = F if self.first else T
+        snap, rows = self._trace(keys)
+        n_actions = self.tables.n_actions
+        stream = not self.lists and (self.first or len(T) == len(C))
+        if self._read >= 0 and not k["changed_kernel"](
+            Q, M, F, T, keys, self.first, n_actions, snap, rows, self._read, stream
         ):
             self.reused += 1
             return self._value
         ns, probs, _cum, _acc, _stop, need, starts, probs0, _scum = self._tables
-        flags = (ns, probs, need, starts, probs0)
+        flags = (ns, probs, need, starts, probs0, *self._uniform)
         sizes = (*self._sizes(), self.tables.n_outcomes)
-        value, n_tied, n_other = k["exact_kernel"](
-            *flags, *greedy, *sizes, *self._scratch, rows, acts
-        )
+        value, n_read = k["exact_kernel"](
+            *flags, Q, M, C, F, T, self.first, *sizes, *self._scratch, snap, rows,
+            max(self._read, 0),
+        )  # fmt: skip
         self.full += 1
         # a probability: the sum of a few million products may round past 1 by an ulp or so
-        self._value, self._read = min(float(value), 1.0), (int(n_tied), int(n_other))
+        self._value, self._read = min(float(value), 1.0), int(n_read)
         return self._value
 
     def sampled(self, u: NDArray[np.float64], ustart: Any) -> int:
@@ -458,11 +359,15 @@ class Evaluator:
 def exact_acceptance(
     tables: ProductTables,
     q: NDArray[np.float64],
-    pool: NDArray[np.float64],
+    pool: NDArray[np.float64] | None = None,
     time_in_state: bool = False,
+    ties: str = "uniform",
 ) -> float:
-    """The exact acceptance probability of the greedy policy of a 2-D Q table."""
-    ev = Evaluator(tables, time_in_state)
+    """The exact acceptance probability of the greedy policy of a 2-D Q table, ties
+    averaged uniformly (``ties="first"``: broken to the lowest action); ``pool`` is not
+    read (the estimator draws nothing), it is kept for the callers that pass one."""
+    ev = Evaluator(tables, time_in_state, ties=ties)
+    pool = np.zeros(TIE_POOL) if pool is None else pool
     ev.checkpoint(*greedy_caches(q, tables.n_states), pool)
     return ev.exact()
 

@@ -346,8 +346,9 @@ class QLearner:
         self.step_uniforms = self.inputs.n_uniforms
         self.start_uniforms = len(product.starts) > 1
         self.time_in_state = self.inputs.time_in_state
-        self.evaluator = Evaluator(tables, self.inputs.time_in_state, self.engine)
         self.ties_first = self.inputs.ties_first
+        ties = "first" if self.ties_first else "uniform"
+        self.evaluator = Evaluator(tables, self.inputs.time_in_state, self.engine, ties)
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None
@@ -359,8 +360,9 @@ class QLearner:
         return self.evaluator.reused
 
     def checkpoint(self, pool: NDArray[np.float64]) -> None:
-        """Fix the greedy policy; ties broken by ``pool``, or to the lowest action with
-        ``ties = "first"`` (a pool of zeros picks the first maximiser)."""
+        """Fix the greedy policy; ties in sampled rollouts broken by ``pool``, or to the
+        lowest action with ``ties = "first"`` (a pool of zeros picks the first maximiser);
+        the exact value averages ties (or takes the first) without a draw."""
         ev = self.evaluator
         if self.ties_first:
             pool = np.zeros_like(pool)
