@@ -12,10 +12,13 @@ import itertools
 import json
 import math
 import statistics
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from ..rl.learners import wilson
 from ..rl.methods import methods
@@ -85,10 +88,8 @@ def _read_run(run_dir: Path) -> Run | None:
     """The run in ``run_dir``, or None when its files are missing or damaged."""
     try:
         summary = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
-        with open(run_dir / "curve.csv", newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
-        curve = {c: [float(r[c]) for r in rows] for c in CURVE_COLUMNS}
-        if not rows or not isinstance(summary, dict):
+        curve = read_curve((run_dir / "curve.csv").read_text(encoding="utf-8"))
+        if not curve["episode"] or not isinstance(summary, dict):
             return None
         config = str(summary.get("configuration", DEFAULT_CONFIGURATION))
         return Run(
@@ -101,6 +102,23 @@ def _read_run(run_dir: Path) -> Run | None:
         )
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
         return None
+
+
+def read_curve(text: str) -> dict[str, list[float]]:
+    """The columns of a ``curve.csv`` (:data:`CURVE_COLUMNS`), as floats: parsed by numpy
+    in one call over the whole file; a file numpy cannot read so (other columns, quoted or
+    damaged cells) goes through the csv module, which raises ValueError on damage."""
+    head, _, body = text.partition("\n")
+    if head == ",".join(CURVE_COLUMNS) and body.endswith("\n") and '"' not in body:
+        n_rows = body.count("\n")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # (a damaged cell: below)
+            values = np.fromstring(body.replace("\n", ","), sep=",")
+        if values.size == n_rows * len(CURVE_COLUMNS):
+            table = values.reshape(n_rows, len(CURVE_COLUMNS)).T
+            return {c: table[i].tolist() for i, c in enumerate(CURVE_COLUMNS)}
+    rows = list(csv.DictReader(io.StringIO(text)))
+    return {c: [float(r[c]) for r in rows] for c in CURVE_COLUMNS}
 
 
 def load_runs(out_dir: str | Path, note: Callable[[str], None] | None = None) -> list[Run]:
@@ -303,30 +321,18 @@ def write_tables(
     and checkpoint) and ``summary.json`` (``document``, by default the groups without the
     seed-level statistics).  The configuration is the last column of both CSV files."""
     d = Path(out_dir)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(("task", "method", "seed", *CURVE_COLUMNS, "configuration"))
+    parts = [",".join(("task", "method", "seed", *CURVE_COLUMNS, "configuration")) + "\n"]
     for r in report.runs:
-        for i in range(len(r.curve["episode"])):
-            w.writerow(
-                (
-                    r.task,
-                    r.method,
-                    r.seed,
-                    *(_num(r.curve[c][i]) for c in CURVE_COLUMNS),
-                    r.configuration,
-                )
-            )
-    atomic_write_text(d / "curves.csv", buf.getvalue())
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
+        lead = f"{_cell(r.task)},{_cell(r.method)},{r.seed},"
+        parts.append(_rows(lead, [r.curve[c] for c in CURVE_COLUMNS], "," + _cell(r.configuration)))
+    atomic_write_text(d / "curves.csv", "".join(parts))
     cols = POOLED_COLUMNS
-    w.writerow(("task", "method", *cols, "configuration"))
+    parts = [",".join(("task", "method", *cols, "configuration")) + "\n"]
     for s in report.summaries:
         p = pooled(report.group(s.task, s.method, s.configuration))
-        for i in range(len(p["episode"])):
-            w.writerow((s.task, s.method, *(_num(p[c][i]) for c in cols), s.configuration))
-    atomic_write_text(d / "pooled.csv", buf.getvalue())
+        lead = f"{_cell(s.task)},{_cell(s.method)},"
+        parts.append(_rows(lead, [p[c] for c in cols], "," + _cell(s.configuration)))
+    atomic_write_text(d / "pooled.csv", "".join(parts))
     if document is None:
         document = {"format": SUMMARY_FORMAT, "groups": [s.to_dict() for s in report.summaries]}
     atomic_write_text(d / "summary.json", json.dumps(document, indent=2) + "\n")
@@ -335,6 +341,34 @@ def write_tables(
 
 def _num(v: float) -> str:
     return str(int(v)) if float(v).is_integer() else repr(float(v))
+
+
+def _column(values: list[float]) -> list[str]:
+    """:func:`_num` of every value, a whole column at a time: integral values as integers
+    (all at once when the column is integral), the others by ``repr`` (C)."""
+    a = np.asarray(values, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        integral = np.isfinite(a) & (a == np.floor(a))
+    if integral.all() and (np.abs(a) < 2.0**62).all():
+        return list(map(str, a.astype(np.int64).tolist()))
+    out = list(map(repr, a.tolist()))
+    for i in np.flatnonzero(integral).tolist():
+        out[i] = str(int(a[i]))
+    return out
+
+
+def _rows(lead: str, columns: list[list[float]], tail: str) -> str:
+    """CSV lines ``lead`` + the columns' cells (:func:`_num`) + ``tail``, one per index."""
+    cells = [_column(c) for c in columns]
+    body = "\n".join(lead + ",".join(row) + tail for row in zip(*cells, strict=True))
+    return body + "\n" if body else ""
+
+
+def _cell(text: str) -> str:
+    """A CSV cell as the csv module writes it (quoted when it must be)."""
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="").writerow((text,))
+    return buf.getvalue()
 
 
 def summary_markdown(report: Report, wall_seconds: float | None = None, images: bool = True) -> str:

@@ -169,7 +169,9 @@ def run_sweep(
     redone = [j for j in jobs if states[j.name] in ("damaged", "stale")]
     todo = [j for j in jobs if states[j.name] != "finished"]
     write_plan(out_dir, plan)  # before the first run starts
-    work = plan_work(jobs, loaded) if progress is not None else {}
+    work = plan_work(jobs, loaded)
+    # the largest runs first, so that the last ones to finish are small: no idle tail
+    todo.sort(key=lambda j: -work[j.name].total)
     done_eps = {j.name: (j.episodes if states[j.name] == "finished" else 0) for j in jobs}
     t0 = time.perf_counter()
 
