@@ -7,6 +7,7 @@ broken by the checkpoint's pool of uniforms, as for the automaton methods.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,7 +15,14 @@ from numpy.typing import NDArray
 from ..evaluate import TIE_POOL
 from .histories import TauMDP
 
-__all__ = ["SUPPORT_LIMIT", "QTable", "exact_acceptance", "greedy", "sampled_acceptance"]
+__all__ = [
+    "SUPPORT_LIMIT",
+    "QTable",
+    "exact_acceptance",
+    "greedy",
+    "greedy_actions",
+    "sampled_acceptance",
+]
 
 SUPPORT_LIMIT = 2_000_000  # (history, location) pairs in exact evaluation at most
 _MIX = 2654435761
@@ -32,11 +40,48 @@ def greedy(q: QTable, key: int, pool: NDArray[np.float64] | list[float], n_actio
     return ties[min(int(u * len(ties)), len(ties) - 1)]
 
 
+def greedy_actions(
+    q: QTable,
+    keys: NDArray[np.int64],
+    visited: NDArray[np.int64],
+    pool: NDArray[np.float64],
+    n_actions: int,
+    pool_list: list[float] | None = None,
+) -> NDArray[np.int64]:
+    """:func:`greedy` of every key (``visited``: the sorted keys of ``q``): the unvisited
+    ones at once (``(key * MIX) % 4096`` as ``((key % 4096) * (MIX % 4096)) % 4096``,
+    the same residue without overflow), the visited ones row by row."""
+    slot = ((keys % TIE_POOL) * (_MIX % TIE_POOL)) % TIE_POOL
+    acts = np.minimum((pool[slot] * n_actions).astype(np.int64), n_actions - 1)
+    if visited.size:
+        at = np.minimum(np.searchsorted(visited, keys), visited.size - 1)
+        seen = np.flatnonzero(visited[at] == keys)
+        pl = pool.tolist() if pool_list is None else pool_list
+        for i, key in zip(seen.tolist(), keys[seen].tolist(), strict=True):
+            acts[i] = greedy(q, key, pl, n_actions)
+    return acts
+
+
 def _pick(cum: list[float], base: int, last_k: int, u: float) -> int:
     k = 0
     while k < last_k and u >= cum[base + k]:
         k += 1
     return k
+
+
+def _lists(mdp: TauMDP) -> tuple[list[Any], ...]:
+    """The tables the rollouts read, as lists, made once per tau-MDP (kept in its
+    ``__dict__``, as ``functools.cached_property`` does)."""
+    cached = mdp.__dict__.get("_rollout_lists")
+    if cached is None:
+        env, p = mdp.product.mdp, mdp.product
+        cached = (
+            env.successors.reshape(-1).tolist(), env.cumulative.reshape(-1).tolist(),
+            p.delta.tolist(), env.terminal.tolist(), env.start_states.tolist(),
+            np.cumsum(env.start[env.start_states]).tolist(),
+        )  # fmt: skip
+        mdp.__dict__["_rollout_lists"] = cached
+    return cached
 
 
 def sampled_acceptance(
@@ -52,12 +97,9 @@ def sampled_acceptance(
     p = mdp.product
     env = p.mdp
     n_a, n_k = env.n_actions, env.n_outcomes
-    succ, cum = env.successors.reshape(-1).tolist(), env.cumulative.reshape(-1).tolist()
-    delta, terminal = p.delta.tolist(), env.terminal.tolist()
+    succ, cum, delta, terminal, starts, start_cum = _lists(mdp)
     acc, rej = p.accepting, p.rejecting
     base, keep, width, pl = mdp.base, mdp.keep, mdp.width, pool.tolist()
-    starts = env.start_states.tolist()
-    start_cum = np.cumsum(env.start[env.start_states]).tolist()
     accepted = 0
     for r, row in enumerate(u.tolist()):
         j = 0
@@ -101,6 +143,7 @@ def exact_acceptance(
     codes = np.array(mdp.start_codes, dtype=np.int64)
     locs = delta[p.compiled.initial, s0].astype(np.int64)
     mass = env.start[s0].astype(np.float64)
+    visited = np.sort(np.fromiter(q.keys(), dtype=np.int64, count=len(q)))
     pl = pool.tolist()
     accepted = 0.0
     for t in range(mdp.horizon):
@@ -110,7 +153,7 @@ def exact_acceptance(
             return math.nan
         uniq, inv = np.unique(codes, return_inverse=True)
         off = t * mdp.width if tis else 0
-        acts = np.array([greedy(q, off + c, pl, n_a) for c in uniq.tolist()], dtype=np.int64)[inv]
+        acts = greedy_actions(q, uniq + off, visited, pool, n_a, pl)[inv]
         last, shifted = codes % mdp.base, (codes % mdp.keep) * mdp.base
         c2 = np.concatenate([succ[last, acts, k] for k in range(n_k)])
         m2 = np.concatenate([mass * probs[last, acts, k] for k in range(n_k)])

@@ -109,6 +109,33 @@ class HistoryQLearning:
         return step - step0, accepted
 
 
+_SETUPS: dict[tuple[Any, ...], tuple[Any, dict[int, float]]] = {}  # per process, a few
+
+
+def _setup(mdp: TauMDP, limit: int) -> tuple[list[NDArray[np.int64]] | None, dict[int, float]]:
+    """The reachable histories of ``mdp`` and the rewards of the complete windows among
+    them, computed once per process for each tau-MDP (the seeds of a sweep share them:
+    the keys are everything they are computed from)."""
+    env = mdp.product.mdp
+    key = (
+        limit, mdp.shape.text, mdp.beta, mdp.steps, mdp.base, mdp.tau, tuple(mdp.start_codes),
+        env.successors.tobytes(), (env.probabilities > 0).tobytes(), env.terminal.tobytes(),
+        mdp.values.tobytes(), mdp.names, mdp.rho_range,
+        tuple(sorted(map(str, mdp.regions.items()))),
+    )  # fmt: skip
+    if key not in _SETUPS:
+        histories = reachable_histories(mdp, limit)
+        rewards: dict[int, float] = {}
+        if histories is not None:
+            complete = unique(np.concatenate(histories[mdp.tau - 1 :]))
+            values = mdp.rewards(mdp.decode(complete)).tolist()
+            rewards = dict(zip(complete.tolist(), values, strict=True))
+        if len(_SETUPS) >= 4:
+            _SETUPS.pop(next(iter(_SETUPS)))
+        _SETUPS[key] = (histories, rewards)
+    return _SETUPS[key]
+
+
 def check_options(name: str, train: TrainConfig) -> None:
     """Raise NotApplicableError (T100) for the learner options the tau-MDP's own
     Q-learning does not have (it would otherwise ignore them)."""
@@ -161,16 +188,9 @@ class TauLearner:
         self.mdp = build_taumdp(task, product)
         t0 = time.perf_counter()
         limit = STATE_LIMIT if max_states is None else max_states
-        self.histories = reachable_histories(self.mdp, limit)
-        rewards: dict[int, float] = {}
-        if self.histories is not None:
-            complete = unique(np.concatenate(self.histories[self.mdp.tau - 1 :]))
-            codes = complete.tolist()
-            rewards = dict(
-                zip(codes, self.mdp.rewards(self.mdp.decode(complete)).tolist(), strict=True)
-            )
+        self.histories, rewards = _setup(self.mdp, limit)
         self.setup_seconds = time.perf_counter() - t0
-        self.learner = HistoryQLearning(self.mdp, train, episodes, rewards)
+        self.learner = HistoryQLearning(self.mdp, train, episodes, dict(rewards))
         self.episode_steps = self.mdp.steps
         self.step_uniforms = 3
         self.horizon = self.mdp.horizon
