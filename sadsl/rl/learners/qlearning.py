@@ -340,7 +340,13 @@ class QLearner:
     ) -> None:
         tables = product_tables(product)
         self.inputs = kernel_inputs(product, rewards, train, episodes, tables)
-        self.learner = make_engine(engine, self.inputs, rewards.initial_q(train.q_init))
+        q0 = rewards.initial_q(train.q_init)
+        if train.counterfactual:  # every location learns from each step (kernel_cf.py)
+            from .counterfactual import make_cf_engine
+
+            self.learner = make_cf_engine(engine, self.inputs, q0, product)
+        else:
+            self.learner = make_engine(engine, self.inputs, q0)
         self.engine = self.learner.name
         self.horizon = self.episode_steps = product.horizon
         self.step_uniforms = self.inputs.n_uniforms

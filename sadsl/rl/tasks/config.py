@@ -85,6 +85,8 @@ class TrainConfig:
       ``"authors"`` (D3.3, D3.5: the code's Phi, with Phi = d_max at the accepting and the
       dead locations, an infinite Phi_sym capped at d_max, and d_max where every edge is
       filtered; vpd stays exact, see docs/experiments.md).
+    * ``counterfactual``: after each real step, update every automaton location's row with
+      that step's experience (CRM, Toro Icarte et al. 2022; docs/counterfactual.md).
     """
 
     episodes: int = 10_000
@@ -111,6 +113,7 @@ class TrainConfig:
     ties: Literal["random", "first"] = "random"
     update: Literal["standard", "authors"] = "standard"
     potential: Literal["exact", "authors"] = "exact"
+    counterfactual: bool = False
 
     def episodes_of(self, method: str) -> int:
         """The episode budget of ``method``: its ``method_episodes`` entry, else ``episodes``."""

@@ -52,6 +52,7 @@ TRAIN_KEYS = frozenset(
         "ties",
         "update",
         "potential",
+        "counterfactual",
     }
 )
 
@@ -137,6 +138,7 @@ def load_train(t: Mapping[str, Any], errs: Errors) -> TrainConfig:
     number("kappa", 0.0)
     number("beta", 0.0)
     flag("terminate_on_reject")
+    flag("counterfactual")
     if "time_in_state" in t:
         if t["time_in_state"] == "auto" or isinstance(t["time_in_state"], bool):
             vals["time_in_state"] = t["time_in_state"]

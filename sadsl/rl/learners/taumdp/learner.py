@@ -125,6 +125,7 @@ def check_options(name: str, train: TrainConfig) -> None:
             ('update = "authors"', train.update != "standard"),
             ("a learning-rate offset", train.learning_rate.offset != 0),
             ("epsilon first_step", train.epsilon.first_step is not None),
+            ("counterfactual updates (it has no automaton locations)", train.counterfactual),
         )
         if used
     ]
