@@ -21,16 +21,19 @@ from .qlearning import ENGINES, Engine, KernelInputs, NumbaEngine, PythonEngine
 __all__ = ["location_tables", "make_cf_engine"]
 
 
-def location_tables(product: Product) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+def location_tables(
+    product: Product, end: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
     """``DELTA[q * n_env + s] = delta(q, v(s))`` (SEMANTICS.md 6, the guard read on the
-    state entered), ``SINK[q]`` (1 for the accepting and the rejecting sink, which are not
-    counterfactual sources) and ``n_env``."""
+    state entered), ``SKIP[q]`` (1 where entering location q ends the episode in every
+    state, by the end codes ``end`` of the configuration: the accepting sink when
+    acceptance is terminal, the rejecting sink with ``terminate_on_reject``; their rows are
+    never read, so they are no counterfactual sources) and ``n_env``."""
+    n_env = product.n_env_states
     delta = np.ascontiguousarray(product.delta.reshape(-1), dtype=np.int64)
-    sink = np.zeros(product.n_locations, dtype=np.int64)
-    sink[product.accepting] = 1
-    if product.rejecting is not None:
-        sink[product.rejecting] = 1
-    return delta, sink, product.n_env_states
+    ends = end.reshape(product.n_locations, n_env)
+    skip = ((ends == 1) | (ends == 2)).all(axis=1).astype(np.int64)
+    return delta, skip, n_env
 
 
 class CounterfactualPythonEngine(PythonEngine):
@@ -38,8 +41,8 @@ class CounterfactualPythonEngine(PythonEngine):
 
     def __init__(self, inputs: KernelInputs, q_init: float, product: Product) -> None:
         super().__init__(inputs, q_init)
-        delta, sink, n_env = location_tables(product)
-        self._locations = (delta.tolist(), sink.tolist(), n_env)
+        delta, skip, n_env = location_tables(product, inputs.end)
+        self._locations = (delta.tolist(), skip.tolist(), n_env)
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None
@@ -65,7 +68,7 @@ class CounterfactualNumbaEngine(NumbaEngine):
 
     def __init__(self, inputs: KernelInputs, q_init: float, product: Product) -> None:
         super().__init__(inputs, q_init)
-        self._locations: tuple[Any, ...] = location_tables(product)
+        self._locations: tuple[Any, ...] = location_tables(product, inputs.end)
 
     def train(
         self, rand: NDArray[np.float64], step0: int, ustart: NDArray[np.float64] | None = None

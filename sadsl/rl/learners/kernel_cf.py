@@ -10,10 +10,13 @@ location the agent is really in, and the method's reward of that product transit
 :func:`train_cf_kernel` acts exactly as :func:`sadsl.rl.learners.kernel.train_kernel` does
 (the same uniforms, the same epsilon and step-size schedules, the same choice of action and
 outcome), then, instead of one update, updates the rows ``(s, q~)`` (with time in the state
-``(t, s, q~)``, the same ``t``) of every location ``q~`` in increasing order: every location
-but the accepting and the rejecting sinks, and the real location always (so the real update
-is one of them, and a run that goes on in a sink still learns there as without
-counterfactuals).  Each location's update follows the configuration's own rules
+``(t, s, q~)``, the same ``t``) of every location ``q~`` in increasing order (the real one
+among them, so the real update is one of them), but the sinks whose entering ends the episode
+(``SKIP[q] = 1``: the accepting sink when acceptance is terminal, the rejecting sink with
+``terminate_on_reject``): their rows are never read.  A sink the run goes on in (the
+rejecting sink without ``terminate_on_reject``, acceptance with ``acceptance =
+"every_step"``) is a location like the others: the locations that enter it bootstrap on its
+rows, which must be learned for the fixed point to be the product's Bellman optimum.  Each location's update follows the configuration's own rules
 (SEMANTICS.md 5.3, 5.6): its end code ``END[x~']`` (a location that accepts on this step
 terminates its counterfactual experience, as does the environment's termination), the time-out
 (terminal, or bootstrapped), the authors' update and reward, Double Q-learning, the step size
@@ -21,7 +24,7 @@ terminates its counterfactual experience, as does the environment's termination)
 episode on and counts acceptance.
 
 The loop reads ``DELTA[q * n_env + s_env] = delta(q, v(s_env))`` (the product index is
-``q * n_env + s``, SEMANTICS.md 6) and ``SINK[q]`` (1 for the two sinks).  The update, the
+``q * n_env + s``, SEMANTICS.md 6) and ``SKIP[q]``.  The update, the
 row caches ``M``, ``C``, ``F``, ``T`` and both engines are those of ``kernel.py``; the two
 engines stay bit-identical because they run this same bytecode (``jit.reference``).
 Counterfactual updates do not change what Q-learning converges to, only how fast: every
@@ -93,11 +96,13 @@ def train_cf_kernel(
     lr_offset: int,
     step0: int,
     DELTA: Any,
-    SINK: Any,
+    SKIP: Any,
     n_env: int,
 ) -> tuple[int, int]:
-    """``train_kernel``'s arguments, then ``DELTA``, ``SINK`` and ``n_env`` (module
-    docstring); returns (real steps taken, accepted episodes)."""
+    """``train_kernel``'s arguments, then ``DELTA``, ``SKIP`` and ``n_env`` (module
+    docstring); returns (real steps taken, accepted episodes).  A step ends the episode by
+    the real location's end code (or the time-out); each location's own end code decides
+    whether its target bootstraps."""
     masks = len(T) == len(C)
     double = len(QA) > 0
     last_t = -1 if boot else horizon - 1
@@ -171,7 +176,7 @@ def train_cf_kernel(
             else:
                 lr = 0.0  # per pair, below
             for ql in range(n_loc):
-                if ql != q_real and SINK[ql]:
+                if SKIP[ql] and ql != q_real:
                     continue
                 x = ql * n_env + s_env
                 x2 = DELTA[ql * n_env + s2_env] * n_env + s2_env
