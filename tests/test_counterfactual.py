@@ -14,7 +14,7 @@ import pytest
 from sadsl import load_task
 from sadsl.errors import NotApplicableError
 from sadsl.experiments.run import train
-from sadsl.rl import build_product, solve_product
+from sadsl.rl import build_product
 from sadsl.rl.learners.counterfactual import make_cf_engine
 from sadsl.rl.learners.qlearning import kernel_inputs
 from sadsl.rl.rewards import reward_tables
@@ -237,5 +237,6 @@ def test_without_counterfactuals_the_plain_kernel_runs() -> None:
 def test_task_file_and_refusal() -> None:
     task = load_task(SPECS / "reach.toml", {"train.counterfactual": True})
     assert task.train.counterfactual and all(c.counterfactual for c in task.configurations)
-    with pytest.raises(NotApplicableError, match="T100.*counterfactual|counterfactual.*T100"):
+    with pytest.raises(NotApplicableError, match="no counterfactual updates") as info:
         train(task, "taumdp", 0, episodes=2)
+    assert info.value.diagnostics[0].code == "T100"

@@ -16,17 +16,18 @@ among them, so the real update is one of them), but the sinks whose entering end
 ``terminate_on_reject``): their rows are never read.  A sink the run goes on in (the
 rejecting sink without ``terminate_on_reject``, acceptance with ``acceptance =
 "every_step"``) is a location like the others: the locations that enter it bootstrap on its
-rows, which must be learned for the fixed point to be the product's Bellman optimum.  Each location's update follows the configuration's own rules
-(SEMANTICS.md 5.3, 5.6): its end code ``END[x~']`` (a location that accepts on this step
+rows, which must be learned for the fixed point to be the product's Bellman optimum.
+Each location's update follows the configuration's own rules (SEMANTICS.md 5.3, 5.6): its
+end code ``END[x~']`` (a location that accepts on this step
 terminates its counterfactual experience, as does the environment's termination), the time-out
 (terminal, or bootstrapped), the authors' update and reward, Double Q-learning, the step size
 (the ``visits`` schedule counts each pair's own updates).  Only the real location moves the
 episode on and counts acceptance.
 
 The loop reads ``DELTA[q * n_env + s_env] = delta(q, v(s_env))`` (the product index is
-``q * n_env + s``, SEMANTICS.md 6) and ``SKIP[q]``.  The update, the
-row caches ``M``, ``C``, ``F``, ``T`` and both engines are those of ``kernel.py``; the two
-engines stay bit-identical because they run this same bytecode (``jit.reference``).
+``q * n_env + s``, SEMANTICS.md 6) and ``SKIP[q]``.  The update, the row caches ``M``,
+``C``, ``F``, ``T`` and both engines are those of ``kernel.py``; the two engines stay
+bit-identical because they run this same bytecode (``jit.reference``).
 Counterfactual updates do not change what Q-learning converges to, only how fast: every
 experience is one the product MDP could produce from that state (tests/test_invariance.py).
 """
@@ -156,14 +157,12 @@ def train_cf_kernel(
                 k += 1
             s2 = NS[k]
             real_end = END[s2]
-            if real_end == 3 and END[s] != 3:
+            if real_end == 1 or (real_end == 3 and END[s] != 3):
                 accepted += 1
-            elif real_end == 1:
-                accepted += 1
-            if real_end == 3 and not authors:
+            if real_end == 3:  # acceptance goes on
                 real_end = 0
-            elif real_end == 3 or (real_end == 0 and t == last_t):
-                real_end = 0 if authors else 2  # the authors' update ignores the time-out
+            elif real_end == 0 and t == last_t and not authors:
+                real_end = 2  # the time-out (the authors' update bootstraps there)
             q_real = s // n_env
             s_env = s - q_real * n_env
             s2_env = s2 - (s2 // n_env) * n_env
