@@ -240,3 +240,48 @@ def test_task_file_and_refusal() -> None:
     with pytest.raises(NotApplicableError, match="no counterfactual updates") as info:
         train(task, "taumdp", 0, episodes=2)
     assert info.value.diagnostics[0].code == "T100"
+
+
+# ---- Gymnasium ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("terminate_on_reject", [False, True])
+def test_gym_experiences_make_the_tabular_learners_updates(
+    tmp_path: Path, terminate_on_reject: bool
+) -> None:
+    """Q-learning on the wrapper's counterfactual experiences (flat (t, s, q) observations,
+    a terminal time-out) gives the counterfactual kernel's Q table, entry for entry."""
+    pytest.importorskip("gymnasium")
+    from sadsl.gym import CounterfactualExperiences
+    from sadsl.gym.envs import make_task_env
+
+    task = tiny(tmp_path, terminate_on_reject=terminate_on_reject)
+    want, _, _ = one_episode(task, "python")
+    env = CounterfactualExperiences(
+        make_task_env(
+            tmp_path / "tiny.toml",
+            gamma=1.0,
+            timeout="terminate",
+            flatten=True,
+            terminate_on_reject=terminate_on_reject,
+        )
+    )
+    n_loc, n_env, H = 5, 4, 2
+    q = np.full(((H + 1) * n_loc * n_env, N_ACTIONS), Q0)
+    obs, _ = env.reset(seed=0)
+    done = False
+    while not done:
+        obs2, r, term, trunc, info = env.step(0)
+        real = [e for e in info["counterfactual"] if e.obs == obs]
+        assert len(real) == 1 and (real[0].reward, real[0].next_obs) == (r, obs2)
+        assert (real[0].terminated, real[0].truncated) == (term, trunc)
+        for e in info["counterfactual"]:
+            target = e.reward + (0.0 if e.terminated else q[e.next_obs].max())
+            q[e.obs, e.action] += ALPHA * (target - q[e.obs, e.action])
+        obs, done = obs2, term or trunc
+    for loc in range(n_loc):
+        for x in range(n_env):
+            for t in range(H):
+                np.testing.assert_array_equal(
+                    q[(t * n_loc + loc) * n_env + x], want[(loc * n_env + x) * H + t]
+                )

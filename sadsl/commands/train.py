@@ -38,6 +38,13 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="override the task's episode budget (the same as --set train.episodes=N; "
         "with --configuration, the configuration's budget too)",
     )
+    p.add_argument(
+        "--counterfactual",
+        action="store_const",
+        const="true",
+        help="every automaton location learns from each step (CRM; the same as "
+        "--set train.counterfactual=true; docs/counterfactual.md)",
+    )
     add_overrides(p)
     p.add_argument(
         "--engine",
@@ -62,7 +69,13 @@ def run(args: argparse.Namespace) -> int:
     from ..experiments.work import run_work
     from ..rl.product import build_product
 
-    task = load_task_args(args, {"episodes": ("--episodes", "train.episodes")})
+    task = load_task_args(
+        args,
+        {
+            "episodes": ("--episodes", "train.episodes"),
+            "counterfactual": ("--counterfactual", "train.counterfactual"),
+        },
+    )
     base = task.train.name
     if args.configuration is not None:  # overrides (--set, --episodes) apply on top of it
         task = task.configured(args.configuration)

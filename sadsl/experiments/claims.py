@@ -30,6 +30,7 @@ KINDS: dict[str, tuple[bool, frozenset[str]]] = {
     "nothing": (False, frozenset({"below"})),
     "learns": (False, frozenset({"at_least"})),
     "less_stable": (True, frozenset()),
+    "sooner_in": (False, frozenset({"level", "configuration", "baseline"})),
 }
 _METRICS = ("final", "auc", "episodes_to_0.9", "episodes_to_0.99")
 _LEVELS = (0.9, 0.99)  # report.THRESHOLDS
@@ -59,6 +60,8 @@ class Claim:
     margin: float = 0.05  # equal: |mean difference| bound of the interval
     below: float = 0.05  # nothing: the mean final stays below below * p*
     at_least: float = 0.5  # learns: the mean final reaches at least at_least * p*
+    configuration: str | None = None  # sooner_in: the configuration that should be sooner
+    baseline: str | None = None  # sooner_in: the configuration it is compared with
 
     def comparison(self) -> str:
         """The comparison in words, e.g. ``symbolic beats lavaei (final)``."""
@@ -73,6 +76,11 @@ class Claim:
                 return f"{self.a} learns nothing (final < {self.below:g}·p*)"
             case "learns":
                 return f"{self.a} learns (final ≥ {self.at_least:g}·p*)"
+            case "sooner_in":
+                return (
+                    f"{self.a} reaches {self.level:g}·p* sooner in {self.configuration} "
+                    f"than in {self.baseline}"
+                )
             case _:
                 return f"{self.a} varies more over seeds than {self.b} (final)"
 
@@ -180,6 +188,8 @@ def _claim(
             )
             bad("R002", key, f"unknown key {key!r}", hint)
     required = ["task", "text", "source", "a", *(["b"] if pair else [])]
+    if kind == "sooner_in":
+        required += ["configuration", "baseline"]
     for key in required:
         if key not in table:
             bad("R003", None, f"missing key {key!r}", None)
@@ -204,7 +214,9 @@ def _claim(
             bad("R004", key, f"{key!r} must be a number", None)
         elif not 0 < v <= 1:
             bad("R005", key, f"{key!r} must lie in (0, 1], got {v}", None)
-    if kind == "sooner" and values["level"] not in _LEVELS:
+    if kind == "sooner_in" and table.get("configuration") == table.get("baseline"):
+        bad("R005", "baseline", "a claim compares two different configurations", None)
+    if kind in ("sooner", "sooner_in") and values["level"] not in _LEVELS:
         hint = "the report measures the episodes to " + " and ".join(f"{x:g}·p*" for x in _LEVELS)
         bad("R005", "level", f"'level' must be one of {list(_LEVELS)}", hint)
     if problems:
@@ -221,6 +233,8 @@ def _claim(
         margin=float(values["margin"]),
         below=float(values["below"]),
         at_least=float(values["at_least"]),
+        configuration=table.get("configuration"),
+        baseline=table.get("baseline"),
     )
 
 

@@ -19,6 +19,9 @@ no runs of a method the claim names:
   bound is below at_least·p*.
 * *a varies more than b*: the interval of std(a) - std(b) of the final exact
   acceptance (paired as above); holds above 0, fails below 0.
+* *a reaches level·p* sooner in configuration C than in B* (across configurations,
+  e.g. counterfactual updates against none, docs/counterfactual.md): P(a in C sooner
+  than a in B) on the episodes to level·p*, as *a beats b*; decided once, shown under C.
 """
 
 from __future__ import annotations
@@ -75,6 +78,26 @@ def _improvement(
     assert sa is not None and sb is not None
     rng = stats.generator(claim.task, config, a, b, metric, "claim-poi")
     return stats.probability_of_improvement(oriented(sa, metric), oriented(sb, metric), rng)
+
+
+def _across(analysis: Analysis, claim: Claim) -> Verdict:
+    """A ``sooner_in`` claim: method a in two configurations."""
+    task, config, base = claim.task, str(claim.configuration), str(claim.baseline)
+    sa, sb = analysis.summary(task, claim.a, config), analysis.summary(task, claim.a, base)
+    missing = [c for c, s in ((config, sa), (base, sb)) if s is None]
+    if missing:
+        return Verdict(claim, config, "not run", f"no runs of {claim.a} in {', '.join(missing)}")
+    assert sa is not None and sb is not None
+    metric = f"episodes_to_{claim.level:g}"
+    rng = stats.generator(task, config, base, claim.a, metric, "claim-across")
+    e = stats.probability_of_improvement(oriented(sa, metric), oriented(sb, metric), rng)
+    return Verdict(
+        claim,
+        config,
+        _side(e.lo, e.hi, 0.5),
+        f"P({config} sooner than {base}) = {_fmt(e)}",
+        {"metric": metric, "probability_of_improvement": e.to_dict()},
+    )
 
 
 def _decide(analysis: Analysis, claim: Claim, config: str) -> Verdict:
@@ -174,6 +197,10 @@ def evaluate_claims(claims: tuple[Claim, ...], analysis: Analysis) -> list[Verdi
     """Every claim about a task of the sweep, once per configuration the task was run in."""
     out = []
     for claim in claims:
+        if claim.kind == "sooner_in":
+            if analysis.report.configurations(claim.task):  # the task was run
+                out.append(_across(analysis, claim))
+            continue
         for config in analysis.report.configurations(claim.task):
             out.append(_decide(analysis, claim, config))
     return out

@@ -23,6 +23,7 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess by th
         "sadsl.gym needs the optional dependency gymnasium: pip install 'sadsl[gym]'"
     ) from exc
 
+from .counterfactual import CounterfactualExperiences, Experience
 from .envs import (
     TASK_IDS,
     FiniteMDPEnv,
@@ -40,6 +41,8 @@ from .vector import SpecVectorEnv, TaskVectorEnv
 from .wrapper import SpecWrapper
 
 __all__ = [
+    "CounterfactualExperiences",
+    "Experience",
     "TASK_IDS",
     "FiniteMDPEnv",
     "GridWorldEnv",
