@@ -41,9 +41,9 @@ from .vector import SpecVectorEnv, TaskVectorEnv
 from .wrapper import SpecWrapper
 
 __all__ = [
+    "TASK_IDS",
     "CounterfactualExperiences",
     "Experience",
-    "TASK_IDS",
     "FiniteMDPEnv",
     "GridWorldEnv",
     "GymArgumentError",
