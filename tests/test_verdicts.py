@@ -194,11 +194,19 @@ def test_the_bundled_claims_cite_the_paper() -> None:
     paper = Path(__file__).resolve().parents[2] / "shared" / "paper"
     claims = bundled_claims()
     assert {c.task for c in claims} == {"reach", "recurrence", "sequential", "branching"}
+    root = Path(__file__).resolve().parents[1]
+    ours = [c for c in claims if c.source.startswith("docs/")]  # sadsl's own (issue 26)
+    for c in ours:
+        name, line = c.source.split(":")
+        stated = (root / name).read_text(encoding="utf-8").splitlines()[int(line) - 1]
+        assert c.kind == "sooner_in" and "sooner" in stated and "counterfactual" in stated
     tex = paper / "symbolic-automata-rl.tex"
     if not tex.is_file():
         pytest.skip("the paper's source is not next to this checkout")
     lines = tex.read_text(encoding="utf-8").splitlines()
     for c in claims:
+        if c in ours:
+            continue
         name, line = c.source.split(":")
         assert name == tex.name
         window = " ".join(lines[int(line) - 1 : int(line) + 3]).lower()
@@ -278,3 +286,34 @@ def test_without_scipy_the_report_is_written_without_intervals(
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert "statistics" not in doc["groups"][0]
     assert "| exact | symbolic | 2 |" in (tmp_path / "summary.md").read_text()
+
+
+def test_sooner_in_compares_one_method_across_configurations(tmp_path: Path) -> None:
+    """Issue 26: counterfactual updates against none, the same method in two configurations;
+    decided once, under the configuration that should be sooner."""
+    _write(tmp_path, "toy", "symbolic", [1.0] * 6, reach_at=[61, 71, 81, None, 61, 91])
+    _write(tmp_path, "toy", "symbolic", [1.0] * 6, config="cf", reach_at=[11, 21, 11, 21, 11, 11])
+    _write(tmp_path, "toy", "sparse", [1.0] * 6, reach_at=[11] * 6)
+    _write(tmp_path, "toy", "sparse", [1.0] * 6, config="cf", reach_at=[11] * 6)
+    kw = {"level": 0.9, "configuration": "cf", "baseline": "exact"}
+    claims = (
+        _claim("sooner_in", "symbolic", **kw),
+        _claim("sooner_in", "sparse", **kw),
+        _claim("sooner_in", "symbolic", level=0.9, configuration="exact", baseline="cf"),
+        _claim("sooner_in", "lavaei", **kw),
+    )
+    analysis = analyse(build_report(tmp_path))
+    got = [(v.configuration, v.verdict) for v in evaluate_claims(claims, analysis)]
+    assert got == [("cf", "holds"), ("cf", "inconclusive"), ("exact", "fails"), ("cf", "not run")]
+    assert claims[0].comparison() == "symbolic reaches 0.9·p* sooner in cf than in exact"
+
+
+def test_sooner_in_needs_two_configurations() -> None:
+    bad = (
+        '[[claim]]\ntask = "t"\ntext = "x"\nsource = "a.md:1"\nkind = "sooner_in"\na = "symbolic"\n'
+        'configuration = "cf"\nlevel = 0.5\n'
+    )
+    with pytest.raises(ClaimsError) as info:
+        parse_claims(bad, "c.toml", methods=frozenset({"symbolic"}))
+    shown = str(info.value)
+    assert "missing key 'baseline'" in shown and "'level' must be one of" in shown
