@@ -29,8 +29,11 @@ TASKS = ("reach", "recurrence", "sequential", "branching")
 @pytest.mark.parametrize("name", TASKS)
 def test_bundled_tasks_have_the_three_configurations(name: str) -> None:
     task = load_task(SPECS / f"{name}.toml")
-    assert [c.name for c in task.configurations] == ["exact", "paper", "authors"]
+    names = ["exact", "paper", "authors", "exact-counterfactual"]
+    assert [c.name for c in task.configurations] == names
     assert task.configured("exact") is task
+    cf = task.configured("exact-counterfactual").train  # exact + counterfactual (issue 26)
+    assert dataclasses.replace(cf, counterfactual=False, name="exact") == task.train
     paper = task.configured("paper").train
     assert (paper.time_in_state, paper.timeout, paper.discount) == (False, "bootstrap", 1.0)
     assert (paper.acceptance, paper.ties, paper.update, paper.potential) == (
