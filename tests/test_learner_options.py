@@ -345,6 +345,7 @@ def test_sweep_plans_every_configuration(tmp_path: Path) -> None:
         ("", "reach__symbolic__0"),
         ("paper", "reach__symbolic__0__paper"),
         ("authors", "reach__symbolic__0__authors"),
+        ("exact-counterfactual", "reach__symbolic__0__exact-counterfactual"),
     ]
     only, _ = plan_jobs(["reach"], configurations=["paper"], seeds=[0], out_dir=tmp_path)
     assert {j.configuration for j in only} == {"paper"}
