@@ -8,6 +8,7 @@ training kernel, numba engine, evaluation excluded), with and without counterfac
 
     python benchmarks/counterfactual.py                 # 5 seeds, the tasks' budgets
     python benchmarks/counterfactual.py --seeds 3 --tasks sequential branching
+    python benchmarks/counterfactual.py --configuration paper --methods sparse
 
 Prints a Markdown table (docs/counterfactual.md).
 """
@@ -41,6 +42,7 @@ def main() -> None:
     ap.add_argument("--tasks", nargs="*", default=list(TASKS))
     ap.add_argument("--methods", nargs="*", default=["symbolic", "sparse", "lavaei"])
     ap.add_argument("--episodes", type=int, default=None)
+    ap.add_argument("--configuration", default=None, help="a configuration of the tasks")
     args = ap.parse_args()
     print(
         "| task | method | CF | to 0.9 p* | to 0.99 p* | seeds at 0.99 p* | final | "
@@ -51,6 +53,8 @@ def main() -> None:
         for method in args.methods:
             for cf in (False, True):
                 task = sadsl.load_task(name, {"train.counterfactual": cf})
+                if args.configuration:
+                    task = task.configured(args.configuration)
                 seeds = task.train.seeds[: args.seeds]
                 train(task, method, 0, episodes=2, keep_q=False)  # compile outside the timing
                 r90, r99, final, steps, secs = [], [], [], 0, 0.0
