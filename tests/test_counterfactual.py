@@ -285,3 +285,16 @@ def test_gym_experiences_make_the_tabular_learners_updates(
                 np.testing.assert_array_equal(
                     q[(t * n_loc + loc) * n_env + x], want[(loc * n_env + x) * H + t]
                 )
+
+
+def test_the_cli_option(tmp_path: Path) -> None:
+    import json
+
+    from sadsl.cli import main
+
+    args = ["train", "reach", "--counterfactual", "--episodes", "3", "--quiet"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    (run,) = tmp_path.glob("*/run.json")
+    record = json.loads(run.read_text())
+    assert record["protocol"]["counterfactual"] is True
+    assert record["overrides"]["train.counterfactual"] is True
