@@ -9,6 +9,7 @@ from ..product import Product
 from ..rewards import reward_tables
 from ..tasks import Task, TrainConfig
 from .base import Learner
+from .counterfactual import make_cf_engine
 from .qlearning import QLearner
 
 __all__ = ["make_learner"]
@@ -28,4 +29,6 @@ def make_learner(
             train = dataclasses.replace(train, time_in_state=True)
         return method.learner(task, product, train, episodes, engine)
     train = dataclasses.replace(train, time_in_state=product.time_in_state(train.time_in_state))
-    return QLearner(product, reward_tables(product, method.name, train), train, episodes, engine)
+    rewards = reward_tables(product, method.name, train)
+    make = make_cf_engine if train.counterfactual else None  # CRM (kernel_cf.py)
+    return QLearner(product, rewards, train, episodes, engine, make)

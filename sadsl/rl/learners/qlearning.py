@@ -9,6 +9,7 @@ bit-identical (tested).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -337,14 +338,13 @@ class QLearner:
         train: TrainConfig,
         episodes: int,
         engine: str = "numba",
+        make: Callable[[str, KernelInputs, float, Product], Engine] | None = None,
     ) -> None:
         tables = product_tables(product)
         self.inputs = kernel_inputs(product, rewards, train, episodes, tables)
         q0 = rewards.initial_q(train.q_init)
-        if train.counterfactual:  # every location learns from each step (kernel_cf.py)
-            from .counterfactual import make_cf_engine
-
-            self.learner = make_cf_engine(engine, self.inputs, q0, product)
+        if make is not None:  # e.g. counterfactual.make_cf_engine (factory.py)
+            self.learner = make(engine, self.inputs, q0, product)
         else:
             self.learner = make_engine(engine, self.inputs, q0)
         self.engine = self.learner.name
