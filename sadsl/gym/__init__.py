@@ -26,6 +26,7 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess by th
         "sadsl.gym needs the optional dependency gymnasium: pip install 'sadsl[gym]'"
     ) from exc
 
+from .counterfactual import CounterfactualExperiences, Experience
 from .envs import (
     TASK_IDS,
     FiniteMDPEnv,
@@ -45,7 +46,9 @@ from .wrapper import SpecWrapper
 
 __all__ = [
     "TASK_IDS",
+    "CounterfactualExperiences",
     "ExactEvaluation",
+    "Experience",
     "FiniteMDPEnv",
     "GridWorldEnv",
     "GymArgumentError",
