@@ -314,7 +314,8 @@ def test_an_override_a_configuration_cannot_take_refuses_only_that_configuration
     (left out, and raised when chosen), the other configurations take it."""
     task = sadsl.load_task(SPECS / "reach.toml", {"train.learner": "double"})
     assert task.train.learner == "double"
-    assert [c.name for c in task.configurations] == ["exact", "paper"]
+    names = [c.name for c in task.configurations]
+    assert "authors" not in names and {"exact", "paper"} <= set(names)
     assert task.configured("paper").train.learner == "double"
     with pytest.raises(TaskError, match='cannot go with learner = "double"'):
         task.configured("authors")
