@@ -37,7 +37,7 @@ def quick_sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_quick_mode_writes_every_output(quick_sweep: Path) -> None:
     out = quick_sweep
     jobs, _ = plan_jobs(TASKS, episodes_scale=0.1, max_seeds=5, out_dir=out)
-    assert {j.configuration for j in jobs} == {"", "paper", "authors"}
+    assert {j.configuration for j in jobs} == {"", "paper", "authors", "exact-counterfactual"}
     assert len({j.seed for j in jobs}) == 5
     assert {j.task for j in jobs} == set(TASKS)
     for job in jobs:
@@ -244,7 +244,7 @@ def test_sweep_progress_is_work_weighted(tmp_path: Path) -> None:
     jobs, _ = plan_jobs(["reach", "sequential"], methods=["sparse"], seeds=[0], out_dir=tmp_path)
     work = plan_work(jobs)
     reach, seq = work["reach__sparse__0"], work["sequential__sparse__0"]
-    assert seq.total > 100 * reach.total
+    assert seq.total > 30 * reach.total  # sequential's exact checkpoints: every 100 episodes
     assert seq.eval_steps == 100 * 250 + 2500 * 250
 
 

@@ -123,8 +123,11 @@ def test_equals_the_greedy_evaluator_on_learned_policies(name: str) -> None:
     assert record.q is not None
     pool = np.random.default_rng(7).random(evaluate.TIE_POOL)
     internal = evaluate.exact_acceptance(tables, record.q, pool, tis)
-    greedy = evaluate.greedy_policy(record.q, pool)
-    ours = policy_values(tables, greedy.reshape(-1, tables.n_states)).acceptance
+    # the internal estimator averages ties uniformly (issue 24): the greedy policy that
+    # breaks ties at random, as a distribution over each row's maximisers
+    ties = record.q == record.q.max(axis=1, keepdims=True)
+    greedy = ties / ties.sum(axis=1, keepdims=True)
+    ours = policy_values(tables, greedy.reshape(-1, tables.n_states, tables.n_actions)).acceptance
     assert abs(ours - internal) <= 1e-12
     # the public API on the Gymnasium env: the flattened observation is the row index
     env = gym.make(

@@ -51,11 +51,14 @@ def test_paper_task_parameters() -> None:
     expect = {
         "reach": ((6, 6), (0, 0), 25, 12, 500, 5, "inverse"),
         "recurrence": ((4, 4), (1, 2), 15, 8, 10000, 10, "inverse"),
-        "sequential": ((25, 25), (10, 10), 250, 50, 10000, 10, "constant"),
-        "branching": ((16, 16), (0, 0), 250, 50, 10000, 10, "constant"),
+        "sequential": ((25, 25), (10, 10), 250, 50, 10000, 100, "constant"),  # exact: every 100
+        "branching": ((16, 16), (0, 0), 250, 50, 10000, 50, "constant"),  # exact: every 50
     }
     for name, (size, start, horizon, d_max, episodes, every, lr) in expect.items():
         t = load_task(SPECS / f"{name}.toml")
+        assert {c.eval_every for c in t.configurations if c.name in ("paper", "authors")} == {
+            5 if name == "reach" else 10
+        }  # the paper's and the authors' schedule
         g = grid_of(t)
         assert (g.size, g.start, t.horizon) == (size, start, horizon)
         assert (t.train.d_max, t.train.episodes, t.train.eval_every) == (d_max, episodes, every)

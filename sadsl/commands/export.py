@@ -40,11 +40,15 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from ..compile import compile_spec
     from ..interop import to_hoa
     from ..support.outputs import atomic_write_text
 
-    if args.spec.endswith(".sa"):
+    named = Path(args.spec)
+    bundled = not named.exists() and named.suffix == "" and "/" not in args.spec
+    if not (args.spec.endswith(".toml") or bundled):  # a spec (a device is refused: I001)
         spec = load_spec(args.spec)
     else:  # a task file or a bundled task: its spec
         from ..api import load
