@@ -74,9 +74,13 @@ def test_quick_mode_writes_every_output(quick_sweep: Path) -> None:
     assert doc["format"] == "sadsl-summary/2"
     assert {c["task"] for c in doc["claims"]} == set(TASKS)
     assert all(c["verdict"] in ("holds", "fails", "inconclusive", "not run") for c in doc["claims"])
-    assert {g["configuration"] for g in doc["groups"]} == {"exact", "paper"}
-    assert {c["configuration"] for c in doc["claims"]} == {"exact", "paper"}
-    assert "| task | claim (source) | comparison | exact | paper |" in summary_md
+    names = {"exact", "paper", "authors", "exact-counterfactual"}
+    assert {g["configuration"] for g in doc["groups"]} == names
+    assert {c["configuration"] for c in doc["claims"]} == names
+    header = (
+        "| task | claim (source) | comparison | exact | paper | authors | exact-counterfactual |"
+    )
+    assert header in summary_md
 
 
 def test_taumdp_only_where_it_applies(quick_sweep: Path) -> None:
