@@ -59,7 +59,12 @@ def build_parser() -> argparse.ArgumentParser:
         dest="command", metavar="COMMAND", help="the command to run", parser_class=_Parser
     )
     for name in COMMANDS:
-        importlib.import_module(f"sadsl.commands.{name}").add_parser(sub)
+        module = importlib.import_module(f"sadsl.commands.{name}")
+        # the module's docstring is the help: "``sadsl NAME ...``: HELP", then DESCRIPTION
+        summary, _, description = (module.__doc__ or "").partition("\n\n")
+        p = sub.add_parser(name, help=summary.partition("``: ")[2], description=description)
+        module.add_arguments(p)
+        p.set_defaults(func=module.run)
     return parser
 
 

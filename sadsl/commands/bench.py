@@ -1,24 +1,20 @@
-"""``sadsl bench``: training steps/s per engine, table-build and value-iteration times,
-evaluation per checkpoint, and (on request) one whole run and the default sweep."""
+"""``sadsl bench``: benchmark the RL backend (steps/s, evaluation, runs, the sweep)
+
+Measure the RL backend on a task: training steps per second of both engines, the cost of
+exact and sampled evaluation, and optionally a whole run or the default sweep.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 
-from .common import EXIT_OK
+from .common import EXIT_OK, add_option
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "bench",
-        help="benchmark the RL backend (steps/s, evaluation, runs, the sweep)",
-        description="Measure the RL backend on a task: training steps per second of both "
-        "engines, the cost of exact and sampled evaluation, and optionally a whole run or "
-        "the default sweep.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--task",
         default="sequential",
@@ -35,8 +31,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         choices=("quick", "full"),
         help="also time the default 'sadsl experiment' (full: about a minute or two)",
     )
-    p.add_argument("--json", action="store_true", help="print JSON")
-    p.set_defaults(func=run)
+    add_option(p, "json")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,10 @@
-"""``sadsl check FILE...``: every problem of every file, or "ok"."""
+"""``sadsl check FILE...``: check .sa spec files and .toml task files and report every problem
+
+Check spec files and task files: every error and warning of every file, with its position
+and a hint. A task file (.toml) is checked with the spec it names, its environment and its
+product. Exit status 1 when a file has an error, 2 when a file cannot be read (the other
+files are checked all the same).
+"""
 
 from __future__ import annotations
 
@@ -6,52 +12,26 @@ import argparse
 import json
 
 from ..errors import Diagnostic, SadslError, render_diagnostic
-from .common import (
-    EXIT_ERRORS,
-    EXIT_OK,
-    EXIT_USAGE,
-    UsageError,
-    add_max_locations,
-    err,
-    formula_limits,
-    read_spec_text,
-)
+from . import common
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "check",
-        help="check .sa spec files and .toml task files and report every problem",
-        description="Check spec files and task files: every error and warning of every "
-        "file, with its position and a hint.  A task file (.toml) is checked with the spec "
-        "it names, its environment and its product.  Exit status 1 when a file has an error, "
-        "2 when a file cannot be read (the other files are checked all the same).",
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    common.add_option(p, "files", help="the .sa spec files and .toml task files")
+    common.add_option(
+        p, "json", help="print the diagnostics as JSON on stdout instead of text on stderr"
     )
-    p.add_argument(
-        "files", nargs="+", metavar="FILE", help="the .sa spec files and .toml task files"
-    )
-    p.add_argument(
-        "--json",
-        action="store_true",
-        help="print the diagnostics as JSON on stdout instead of text on stderr",
-    )
-    p.add_argument("-q", "--quiet", action="store_true", help="print nothing for files that pass")
-    add_max_locations(p)
-    p.set_defaults(func=run)
+    common.add_option(p, "quiet", "-q", "--quiet", help="print nothing for files that pass")
+    common.add_max_locations(p)
 
 
+@common.limited
 def run(args: argparse.Namespace) -> int:
-    with formula_limits(args):
-        return _run(args)
-
-
-def _run(args: argparse.Namespace) -> int:
     from ..checks import analyse
     from ..syntax import parse
 
-    worst = EXIT_OK
+    worst = common.EXIT_OK
     report: list[dict[str, object]] = []
     for path in args.files:
         diags: tuple[Diagnostic, ...]
@@ -60,29 +40,29 @@ def _run(args: argparse.Namespace) -> int:
                 diags = task_diagnostics(path)
             else:
                 try:
-                    diags = analyse(parse(read_spec_text(path), path)).diagnostics
+                    diags = analyse(parse(common.read_spec_text(path), path)).diagnostics
                 except SadslError as exc:
                     diags = exc.diagnostics
-        except UsageError as exc:  # unreadable: report it, check the other files
-            worst = EXIT_USAGE
+        except common.UsageError as exc:  # unreadable: report it, check the other files
+            worst = common.EXIT_USAGE
             if args.json:
                 report.append({"file": path, "ok": False, "error": str(exc)})
             else:
-                err(str(exc))
+                common.err(str(exc))
             continue
         errors = [d for d in diags if d.severity == "error"]
         warnings = [d for d in diags if d.severity == "warning"]
         if errors:
-            worst = EXIT_ERRORS
+            worst = common.EXIT_ERRORS
         if args.json:
             report.append(
                 {"file": path, "ok": not errors, "diagnostics": [d.to_dict() for d in diags]}
             )
             continue
         for d in diags:
-            err(render_diagnostic(d, path) + "\n")
+            common.err(render_diagnostic(d, path) + "\n")
         if errors:
-            err(f"{path}: {len(errors)} error(s), {len(warnings)} warning(s)")
+            common.err(f"{path}: {len(errors)} error(s), {len(warnings)} warning(s)")
         elif not args.quiet:
             extra = f" ({len(warnings)} warning(s))" if warnings else ""
             print(f"{path}: ok{extra}")

@@ -26,16 +26,20 @@ __all__ = [
     "HelpFormatter",
     "UsageError",
     "add_max_locations",
+    "add_option",
+    "add_options",
     "add_overrides",
     "announce_directory",
     "bounded",
     "err",
     "formula_limits",
+    "limited",
     "load_spec",
     "load_task_args",
     "parse_override",
     "read_spec_text",
     "task_path",
+    "write_output",
 ]
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_TOOL = 0, 1, 2, 3
@@ -78,6 +82,84 @@ def _max_locations(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
+
+
+#: The options several commands share: name -> (flags, add_argument keywords).  A command
+#: takes one with :func:`add_option`, changing a keyword where its meaning differs (the
+#: help text of ``-o`` names what is written).
+_OPTIONS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {
+    "task": (("task",), {"metavar": "TASK", "help": "a task file, or a bundled task's name"}),
+    "spec": (("spec",), {"metavar": "SPEC", "help": "the .sa file"}),
+    "files": (("files",), {"nargs": "+", "metavar": "FILE"}),
+    "output": (("-o", "--output"), {"metavar": "FILE", "help": "write here (default: stdout)"}),
+    "json": (("--json",), {"action": "store_true", "help": "print JSON"}),
+    "quiet": (("--quiet",), {"action": "store_true", "help": "no progress display"}),
+    "metric": (
+        ("--metric",),
+        {
+            "choices": ["l1", "linf"],
+            "default": "l1",
+            "help": "distance between valuations (default: l1, the paper's)",
+        },
+    ),
+    "region_distance": (
+        ("--region-distance",),
+        {
+            "choices": ["set", "hausdorff"],
+            "default": "set",
+            "help": "distance between guard regions for Phi_sym (default: set)",
+        },
+    ),
+    "engine": (
+        ("--engine",),
+        {
+            "choices": ["numba", "python"],
+            "default": "numba",
+            "help": "the learning engine (python: the reference, bit-identical and slower)",
+        },
+    ),
+}
+
+
+def add_option(
+    p: argparse.ArgumentParser | argparse._ArgumentGroup,
+    name: str,
+    *flags: str,
+    **changes: Any,
+) -> None:
+    """Add the shared option ``name`` to ``p`` (other ``flags`` or keywords where the
+    command differs: ``add_option(p, "quiet", "-q", "--quiet", help=...)``)."""
+    default_flags, keywords = _OPTIONS[name]
+    p.add_argument(*(flags or default_flags), **{**keywords, **changes})
+
+
+def add_options(p: argparse.ArgumentParser, *names: str) -> None:
+    """Add the shared options ``names``, each as it is in the catalogue."""
+    for name in names:
+        add_option(p, name)
+
+
+def limited(
+    run: Callable[[argparse.Namespace], int],
+) -> Callable[[argparse.Namespace], int]:
+    """``run`` with ``--max-locations`` applied to every formula translation it makes."""
+
+    def limited_run(args: argparse.Namespace) -> int:
+        with formula_limits(args):
+            return run(args)
+
+    return limited_run
+
+
+def write_output(output: str | None, text: str) -> None:
+    """``text`` on stdout (``output`` None or ``-``), or written to ``output`` atomically."""
+    if output in (None, "-"):
+        sys.stdout.write(text)
+        return
+    from ..support.outputs import atomic_write_text
+
+    announce_directory(output)
+    atomic_write_text(output, text)
 
 
 def add_max_locations(p: argparse.ArgumentParser) -> None:

@@ -1,6 +1,7 @@
-"""``sadsl compile SPEC``: eta, Phi_sym and the dense tables as ``sadsl-compiled/1`` JSON.
+"""``sadsl compile SPEC``: compile a spec to eta, Phi_sym and Phi tables (JSON)
 
-``--tables npz`` puts the dense tables in a ``.npz`` sidecar beside ``-o OUT.json``.
+Compile a spec to the sadsl-compiled/1 JSON format (docs/compiled-format.md): eta, Phi_sym
+and, for finite int domains, the transition and potential tables.
 """
 
 from __future__ import annotations
@@ -8,46 +9,16 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import (
-    EXIT_OK,
-    UsageError,
-    add_max_locations,
-    announce_directory,
-    err,
-    formula_limits,
-    load_spec,
-)
+from . import common
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "compile",
-        help="compile a spec to eta, Phi_sym and Phi tables (JSON)",
-        description="Compile a spec to the sadsl-compiled/1 JSON format "
-        "(docs/compiled-format.md): eta, Phi_sym and, for finite int domains, the "
-        "transition and potential tables.",
-    )
-    p.add_argument("spec", metavar="SPEC", help="the .sa file to compile")
-    p.add_argument(
-        "-o",
-        "--output",
-        metavar="OUT.json",
-        help="write the JSON here, atomically (default: stdout; '-' is stdout too)",
-    )
-    p.add_argument(
-        "--metric",
-        choices=["l1", "linf"],
-        default="l1",
-        help="distance between valuations (default: l1, the paper's)",
-    )
-    p.add_argument(
-        "--region-distance",
-        choices=["set", "hausdorff"],
-        default="set",
-        help="distance between guard regions for Phi_sym (default: set)",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    common.add_option(p, "spec", help="the .sa file to compile")
+    out = "write the JSON here, atomically (default: stdout; '-' is stdout too)"
+    common.add_option(p, "output", metavar="OUT.json", help=out)
+    common.add_options(p, "metric", "region_distance")
     p.add_argument(
         "--dense",
         choices=["auto", "yes", "no"],
@@ -67,8 +38,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="SIZE",
         help="refuse dense tables needing more memory than this, e.g. 8G (default: 2G)",
     )
-    add_max_locations(p)
-    p.set_defaults(func=run)
+    common.add_max_locations(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -83,13 +53,15 @@ def run(args: argparse.Namespace) -> int:
         try:
             limit = parse_size(Arg("--max-table-memory"), args.max_table_memory)
         except ValueError as exc:
-            raise UsageError(f"sadsl compile: {exc}") from None
+            raise common.UsageError(f"sadsl compile: {exc}") from None
     to_stdout = args.output in (None, "-")
     if args.tables == "npz" and to_stdout:
-        raise UsageError("sadsl compile: --tables npz writes a sidecar file: give -o OUT.json")
+        raise common.UsageError(
+            "sadsl compile: --tables npz writes a sidecar file: give -o OUT.json"
+        )
     dense = {"auto": None, "yes": True, "no": False}[args.dense]
-    with formula_limits(args):
-        spec = load_spec(args.spec, check=False)  # compile_spec checks it (once)
+    with common.formula_limits(args):
+        spec = common.load_spec(args.spec, check=False)  # compile_spec checks it (once)
         compiled = compile_spec(
             spec,
             metric=args.metric,
@@ -103,11 +75,11 @@ def run(args: argparse.Namespace) -> int:
             check_json_memory(shape[0], shape[1:], limit)
         sys.stdout.write(dumps(compiled.to_dict(), args.compact) + "\n")
     else:
-        announce_directory(args.output)
+        common.announce_directory(args.output)
         compiled.save(args.output, tables=args.tables, compact=args.compact, max_table_bytes=limit)
     if args.dense == "auto" and not compiled.dense and compiled.space.finite_int:
-        err(f"note: {args.spec}: {_left_out(compiled.n_locations, compiled.space)}")
-    return EXIT_OK
+        common.err(f"note: {args.spec}: {_left_out(compiled.n_locations, compiled.space)}")
+    return common.EXIT_OK
 
 
 def _left_out(n_locations: int, space: object) -> str:

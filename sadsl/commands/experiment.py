@@ -1,4 +1,9 @@
-"""``sadsl experiment``: the paper's four experiments, in parallel, with plots and a summary."""
+"""``sadsl experiment``: run the paper's experiments (default: all four tasks)
+
+Run a sweep (tasks x methods x seeds x configurations) in parallel, then aggregate it:
+summary tables, curves, plots and the claims' verdicts (docs/experiments.md). --resume
+continues an interrupted sweep.
+"""
 
 from __future__ import annotations
 
@@ -7,32 +12,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .common import (
-    EXIT_ERRORS,
-    EXIT_OK,
-    EXIT_TOOL,
-    EXIT_USAGE,
-    UsageError,
-    add_overrides,
-    check_once,
-    err,
-    parse_override,
-    task_path,
-)
+from . import common
 
-__all__ = ["QUICK_SEEDS", "add_parser", "run"]
+__all__ = ["QUICK_SEEDS", "add_arguments", "run"]
 
 QUICK_SEEDS = 5  # --quick runs each task's first seeds only
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "experiment",
-        help="run the paper's experiments (default: all four tasks)",
-        description="Run a sweep (tasks x methods x seeds x configurations) in parallel, "
-        "then aggregate it: summary tables, curves, plots and the claims' verdicts "
-        "(docs/experiments.md).  --resume continues an interrupted sweep.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "tasks",
         nargs="*",
@@ -72,14 +59,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="N",
         help="parallel processes (default: the number of CPUs)",
     )
-    p.add_argument("--engine", choices=["numba", "python"], default=None, help="(default numba)")
+    common.add_option(p, "engine", default=None, help="the learning engine (default numba)")
     p.add_argument(
         "--resume",
         action="store_true",
         help="skip finished runs (in --out, default the latest runs/experiment-*)",
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/SVG plots")
-    add_overrides(p)  # --set: every task of the sweep
+    common.add_overrides(p)  # --set: every task of the sweep
     where = p.add_argument_group("where runs execute (docs/cluster.md; needs sadsl[cluster])")
     where.add_argument(
         "--scheduler", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tcp://host:8786"
@@ -111,7 +98,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="FILE",
         help="the claims to decide (TOML; default: the paper's, sadsl/experiments/claims.toml)",
     )
-    p.set_defaults(func=run)
 
 
 def _csv_list(text: str | None, kind: type) -> list:  # type: ignore[type-arg]
@@ -120,31 +106,31 @@ def _csv_list(text: str | None, kind: type) -> list:  # type: ignore[type-arg]
     try:
         return [kind(x.strip()) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise UsageError(f"sadsl: cannot read {text!r} as a comma-separated list") from None
+        raise common.UsageError(f"sadsl: cannot read {text!r} as a comma-separated list") from None
 
 
 def _check_backend_flags(args: argparse.Namespace) -> None:
     if args.scheduler and args.cluster:
-        raise UsageError("sadsl: give one of --scheduler and --cluster")
+        raise common.UsageError("sadsl: give one of --scheduler and --cluster")
     batch = args.cluster not in (None, "local")
     if batch and not args.cluster_config:
-        raise UsageError(f"sadsl: --cluster {args.cluster} needs --cluster-config FILE.toml")
+        raise common.UsageError(f"sadsl: --cluster {args.cluster} needs --cluster-config FILE.toml")
     if args.cluster_config and not batch:
-        raise UsageError("sadsl: --cluster-config goes with --cluster slurm|pbs|sge|lsf")
+        raise common.UsageError("sadsl: --cluster-config goes with --cluster slurm|pbs|sge|lsf")
     if args.dry_run and not batch:
-        raise UsageError("sadsl: --dry-run goes with --cluster slurm|pbs|sge|lsf")
+        raise common.UsageError("sadsl: --dry-run goes with --cluster slurm|pbs|sge|lsf")
     if args.retries < 0:
-        raise UsageError("sadsl: --retries must be at least 0")
+        raise common.UsageError("sadsl: --retries must be at least 0")
 
 
 def _scale(args: argparse.Namespace) -> float:
     import math
 
     if args.quick and args.episodes_scale != 1.0:
-        raise UsageError("sadsl: --quick is --episodes-scale 0.1; give one of them")
+        raise common.UsageError("sadsl: --quick is --episodes-scale 0.1; give one of them")
     scale = 0.1 if args.quick else float(args.episodes_scale)
     if not math.isfinite(scale) or scale <= 0:
-        raise UsageError(
+        raise common.UsageError(
             f"sadsl: --episodes-scale must be a finite positive number, got {args.episodes_scale}"
         )
     return scale
@@ -161,21 +147,23 @@ def run(args: argparse.Namespace) -> int:
 
     scale = _scale(args)
     if args.jobs is not None and args.jobs < 1:
-        raise UsageError("sadsl: --jobs must be at least 1")
+        raise common.UsageError("sadsl: --jobs must be at least 1")
     _check_backend_flags(args)
     methods = _csv_list(args.methods, str) or None
     seeds = _csv_list(args.seeds, int) or None
     configurations = _csv_list(args.configurations, str) or None
-    overrides = check_once([parse_override(t) for t in args.overrides])
+    overrides = common.check_once([common.parse_override(t) for t in args.overrides])
     if seeds is not None and any(s < 0 for s in seeds):
-        raise UsageError("sadsl: seeds must be non-negative integers")
+        raise common.UsageError("sadsl: seeds must be non-negative integers")
     if args.dry_run:
         return _dry_run(args)
     out = args.out
     if out is None and args.resume:
         previous = sorted(Path("runs").glob("experiment-*"))
         if not previous:
-            raise UsageError("sadsl: --resume found no runs/experiment-* directory; pass --out")
+            raise common.UsageError(
+                "sadsl: --resume found no runs/experiment-* directory; pass --out"
+            )
         out = str(previous[-1])
     if out is None:
         out = f"runs/experiment-{time.strftime('%Y%m%d-%H%M%S')}"
@@ -195,7 +183,7 @@ def run(args: argparse.Namespace) -> int:
             jobs = read_plan(out).jobs
         else:
             jobs, loaded = plan_jobs(
-                [str(task_path(t)) for t in args.tasks or PAPER_TASKS],
+                [str(common.task_path(t)) for t in args.tasks or PAPER_TASKS],
                 methods=methods,
                 seeds=seeds,
                 configurations=configurations,
@@ -208,9 +196,11 @@ def run(args: argparse.Namespace) -> int:
             for task in loaded.values():  # configurations that --set makes invalid
                 for name, why in task.refused.items():
                     reason = why[0].message if why else "the overrides do not apply"
-                    err(f"note: {task.name}: configuration {name!r} left out: {reason}")
+                    common.err(f"note: {task.name}: configuration {name!r} left out: {reason}")
         if not jobs:
-            raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
+            raise common.UsageError(
+                "sadsl: no runs: the requested methods apply to none of the tasks"
+            )
         if args.claims is not None:  # a bad claims file is reported before the sweep runs
             from ..experiments.claims import load_claims
             from ..rl.methods import method_names
@@ -219,7 +209,9 @@ def run(args: argparse.Namespace) -> int:
         backend = _backend(args, n_jobs)
         where = backend.description if backend is not None else processes(n_jobs)
         episodes = sum(j.episodes for j in jobs)
-        err(f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {where} -> {out}")
+        common.err(
+            f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {where} -> {out}"
+        )
         bar = Progress(1, "experiment", unit="work", parts=20)  # sadsl.experiments.work
         t0 = time.perf_counter()
         try:
@@ -237,23 +229,29 @@ def run(args: argparse.Namespace) -> int:
                 backend.close()
     except KeyboardInterrupt:
         if (Path(out) / "sweep.json").is_file():
-            err(
+            common.err(
                 f"sadsl: interrupted; finished runs are kept in {out}; continue with "
                 f"'sadsl experiment --resume --out {out}'"
             )
         else:
-            err("sadsl: interrupted before the sweep began; nothing was run")
+            common.err("sadsl: interrupted before the sweep began; nothing was run")
         return 130
     except SweepError as exc:
-        err(str(exc))
+        common.err(str(exc))
         code = exc.diagnostics[0].code
-        return EXIT_TOOL if code == "S010" else EXIT_ERRORS if code == "S004" else EXIT_USAGE
+        return (
+            common.EXIT_TOOL
+            if code == "S010"
+            else common.EXIT_ERRORS
+            if code == "S004"
+            else common.EXIT_USAGE
+        )
     wall = time.perf_counter() - t0
     if result.skipped:
-        err(f"resumed: skipped {len(result.skipped)} finished run(s)")
+        common.err(f"resumed: skipped {len(result.skipped)} finished run(s)")
     if result.redone:
         names = ", ".join(j.name for j in result.redone[:5])
-        err(
+        common.err(
             f"note: {len(result.redone)} run folder(s) were incomplete, unreadable or made "
             f"under another configuration, and were run again: {names}"
             + (", ..." if len(result.redone) > 5 else "")
@@ -261,13 +259,13 @@ def run(args: argparse.Namespace) -> int:
     try:
         paths = write_report(out, plots=not args.no_plots, claims=args.claims)
     except KeyboardInterrupt:
-        err(
+        common.err(
             f"sadsl: interrupted while writing the report; every run is kept in {out}; "
             f"write it with 'sadsl experiment --resume --out {out}'"
         )
         return 130
     print(f"done in {wall:.1f} s; wrote " + ", ".join(str(p) for p in paths))
-    return EXIT_OK
+    return common.EXIT_OK
 
 
 def processes(n: int) -> str:
@@ -295,14 +293,14 @@ def _dry_run(args: argparse.Namespace) -> int:
         config = read_cluster_config(args.cluster_config, args.cluster)
         script = job_script(args.cluster, config)
     except SweepError as exc:
-        err(str(exc))
-        return EXIT_TOOL if exc.diagnostics[0].code == "S010" else EXIT_USAGE
+        common.err(str(exc))
+        return common.EXIT_TOOL if exc.diagnostics[0].code == "S010" else common.EXIT_USAGE
     print(script, end="" if script.endswith("\n") else "\n")
-    err(
+    common.err(
         f"sadsl: --dry-run: the sweep would submit up to {config.max_jobs} such job(s); "
         "the scheduler's address is filled in when it starts"
     )
-    return EXIT_OK
+    return common.EXIT_OK
 
 
 def write_report(
@@ -311,4 +309,4 @@ def write_report(
     """The report of the runs in ``out`` (:func:`sadsl.experiments.results.write_results`)."""
     from ..experiments.results import write_results
 
-    return write_results(out, plots=plots, claims=claims, note=err)
+    return write_results(out, plots=plots, claims=claims, note=common.err)

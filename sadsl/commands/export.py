@@ -1,22 +1,19 @@
-"""``sadsl export SPEC [--plain]``: the compiled automaton for other tools (HOA v1)."""
+"""``sadsl export SPEC [--plain]``: write a spec's automaton for other tools (HOA v1, e.g. for Spot)
+
+Write the compiled automaton of a spec (or of a task file's spec) in the Hanoi
+Omega-Automata format (docs/interop.md), for Spot, Owl and other tools.
+"""
 
 from __future__ import annotations
 
 import argparse
-import sys
 
-from .common import EXIT_OK, announce_directory, load_spec, task_path
+from .common import EXIT_OK, add_option, load_spec, task_path, write_output
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "export",
-        help="write a spec's automaton for other tools (HOA v1, e.g. for Spot)",
-        description="Write the compiled automaton of a spec (or of a task file's spec) in "
-        "the Hanoi Omega-Automata format (docs/interop.md), for Spot, Owl and other tools.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "spec",
         metavar="SPEC",
@@ -35,8 +32,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="leave out the sadsl-vars and sadsl-regions headers, for parsers that reject "
         "headers they do not know (sadsl import then needs the declarations written by hand)",
     )
-    p.add_argument("-o", "--output", metavar="FILE", help="write here (default: stdout)")
-    p.set_defaults(func=run)
+    add_option(p, "output")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -44,7 +40,6 @@ def run(args: argparse.Namespace) -> int:
 
     from ..compile import compile_spec
     from ..interop import to_hoa
-    from ..support.outputs import atomic_write_text
 
     named = Path(args.spec)
     bundled = not named.exists() and named.suffix == "" and "/" not in args.spec
@@ -56,9 +51,5 @@ def run(args: argparse.Namespace) -> int:
 
         spec = read_task(task_path(args.spec), load).spec
     text = to_hoa(compile_spec(spec, dense=False), plain=args.plain)
-    if args.output in (None, "-"):
-        sys.stdout.write(text)
-    else:
-        announce_directory(args.output)
-        atomic_write_text(args.output, text)
+    write_output(args.output, text)
     return EXIT_OK

@@ -1,5 +1,8 @@
-"""``sadsl fmt FILE...``: the canonical form, comments kept (``--expand``: a formula or an
-imported HOA automaton as its explicit automaton)."""
+"""``sadsl fmt FILE...``: print a spec in canonical form
+
+Print specs in canonical form (docs/language.md), keeping their comments; or rewrite them in
+place (-w), or only check them (--check).
+"""
 
 from __future__ import annotations
 
@@ -7,26 +10,13 @@ import argparse
 import dataclasses
 import sys
 
-from .common import (
-    EXIT_ERRORS,
-    EXIT_OK,
-    add_max_locations,
-    err,
-    formula_limits,
-    read_spec_text,
-)
+from . import common
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "fmt",
-        help="print a spec in canonical form",
-        description="Print specs in canonical form (docs/language.md), keeping their "
-        "comments; or rewrite them in place (-w), or only check them (--check).",
-    )
-    p.add_argument("files", nargs="+", metavar="FILE", help="the .sa files to format")
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    common.add_option(p, "files", help="the .sa files to format")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument(
         "-w", "--write", action="store_true", help="rewrite the files in place (atomically)"
@@ -42,30 +32,25 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="replace a formula or 'automaton from FILE.hoa' by its explicit automaton "
         "(the spec must pass the checks)",
     )
-    add_max_locations(p)
-    p.set_defaults(func=run)
+    common.add_max_locations(p)
 
 
+@common.limited
 def run(args: argparse.Namespace) -> int:
-    with formula_limits(args):
-        return _run(args)
-
-
-def _run(args: argparse.Namespace) -> int:
     from ..support.outputs import atomic_write_text
     from ..syntax import format_source
 
-    status = EXIT_OK
+    status = common.EXIT_OK
     for path in args.files:
-        source = read_spec_text(path)
+        source = common.read_spec_text(path)
         text = _expanded(source, path) if args.expand else format_source(source, path)
         if args.write:
             if text != source:
                 atomic_write_text(path, text, replaces_input=True)
         elif args.check:
             if source != text:
-                err(f"{path}: not in canonical form (run 'sadsl fmt -w {path}')")
-                status = EXIT_ERRORS
+                common.err(f"{path}: not in canonical form (run 'sadsl fmt -w {path}')")
+                status = common.EXIT_ERRORS
         else:
             sys.stdout.write(text)
     return status

@@ -1,4 +1,9 @@
-"""``sadsl serve [SPEC_OR_TASK ...]``: the browser playground (docs/playground.md)."""
+"""``sadsl serve [SPEC_OR_TASK ...]``: a live playground in the browser: edit, check, draw,
+train, export
+
+Serve a playground for specs and task files on this machine (docs/playground.md): the files
+named (or under the folders named) and the bundled specs can be opened, never written.
+"""
 
 from __future__ import annotations
 
@@ -6,17 +11,10 @@ import argparse
 
 from .common import EXIT_OK, UsageError, err
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "serve",
-        help="a live playground in the browser: edit, check, draw, train, export",
-        description="Serve a playground for specs and task files on this machine "
-        "(docs/playground.md): the files named (or under the folders named) and the "
-        "bundled specs can be opened, never written.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "paths",
         nargs="*",
@@ -54,7 +52,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--max-body", default="2M", metavar="SIZE", help="the largest request body accepted"
     )
     p.add_argument("--verbose", action="store_true", help="log every request on stderr")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,37 +1,33 @@
-"""``sadsl solve TASK``: p*, the optimal acceptance probability, by value iteration."""
+"""``sadsl solve TASK``: the optimal acceptance probability p* of a task
+
+Solve a task's product MDP exactly (finite-horizon value iteration): the best probability p*
+that any policy is accepted within the horizon, and the optimal first actions.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 
-from .common import EXIT_OK, add_overrides, load_task_args
+from .common import EXIT_OK, add_option, add_overrides, load_task_args
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 #: A solve shows its progress (on stderr) once it has run this long: short ones print
 #: only their result.
 QUIET_SECONDS = 2.0
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "solve",
-        help="the optimal acceptance probability p* of a task",
-        description="Solve a task's product MDP exactly (finite-horizon value iteration): "
-        "the best probability p* that any policy is accepted within the horizon, and the "
-        "optimal first actions.",
-    )
-    p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_option(p, "task")
     p.add_argument(
         "--horizon",
         metavar="N",
         help="override the task's horizon (the same as --set env.horizon=N)",
     )
     add_overrides(p)
-    p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--quiet", action="store_true", help="no progress display on long solves")
-    p.set_defaults(func=run)
+    add_option(p, "json")
+    add_option(p, "quiet", help="no progress display on long solves")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,8 @@
-"""``sadsl train TASK --method M``: one learner, curves and Q table under ``runs/``."""
+"""``sadsl train TASK --method M``: train one tabular Q-learner on a task
+
+Train one tabular Q-learner on a task with one reward method and seed, evaluating its greedy
+policy exactly at every checkpoint; writes curve.csv, run.json and q.npy under --out.
+"""
 
 from __future__ import annotations
 
@@ -6,20 +10,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import EXIT_OK, add_overrides, bounded, load_task_args
+from .common import EXIT_OK, add_option, add_overrides, bounded, load_task_args
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "train",
-        help="train one tabular Q-learner on a task",
-        description="Train one tabular Q-learner on a task with one reward method and seed, "
-        "evaluating its greedy policy exactly at every checkpoint; writes curve.csv, run.json "
-        "and q.npy under --out.",
-    )
-    p.add_argument("task", metavar="TASK", help="a task file, or a bundled task's name")
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_option(p, "task")
     from ..rl.methods import method_names
 
     p.add_argument(
@@ -52,20 +49,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--set train.counterfactual=true; docs/counterfactual.md)",
     )
     add_overrides(p)
-    p.add_argument(
-        "--engine",
-        choices=["numba", "python"],
-        default="numba",
-        help="the learning engine (python: the reference, bit-identical and slower)",
-    )
+    add_option(p, "engine")
     p.add_argument(
         "--out",
         default="runs",
         metavar="DIR",
         help="write under DIR/TASK__METHOD__SEED/ (default: runs)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress display")
-    p.set_defaults(func=run)
+    add_option(p, "quiet")
 
 
 def run(args: argparse.Namespace) -> int:

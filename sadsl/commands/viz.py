@@ -1,4 +1,8 @@
-"""``sadsl viz SPEC -o OUT``: the automaton (Graphviz) or, with --potential, Phi heatmaps."""
+"""``sadsl viz SPEC -o OUT``: draw a spec's automaton (Graphviz) or its potential (heatmaps)
+
+Draw the compiled automaton, or with --potential one heatmap of Phi(s, q) per location (two
+int variables). svg/png/pdf automata need Graphviz.
+"""
 
 from __future__ import annotations
 
@@ -8,42 +12,21 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import SadslError, render_diagnostic
-from .common import (
-    EXIT_ERRORS,
-    EXIT_OK,
-    EXIT_TOOL,
-    UsageError,
-    add_max_locations,
-    announce_directory,
-    err,
-    formula_limits,
-    load_spec,
-    task_path,
-)
+from . import common
 
 if TYPE_CHECKING:
     from ..compile import CompiledSpec
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_arguments", "run"]
 
 _AUTOMATON = (".dot", ".svg", ".png", ".pdf")
 _FIGURE = (".svg", ".png", ".pdf")
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "viz",
-        help="draw a spec's automaton (Graphviz) or its potential (heatmaps)",
-        description="Draw the compiled automaton, or with --potential one heatmap of "
-        "Phi(s, q) per location (two int variables).  svg/png/pdf automata need Graphviz.",
-    )
-    p.add_argument("spec", metavar="SPEC", help="the .sa file to draw")
-    p.add_argument(
-        "-o",
-        "--output",
-        metavar="OUT",
-        help="OUT.dot, .svg, .png or .pdf (default: the DOT text on stdout)",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    common.add_option(p, "spec", help="the .sa file to draw")
+    out = "OUT.dot, .svg, .png or .pdf (default: the DOT text on stdout)"
+    common.add_option(p, "output", metavar="OUT", help=out)
     p.add_argument(
         "--annotate",
         metavar="WHAT",
@@ -77,20 +60,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="with --potential: the values of the other variables "
         "(default with --task: the task's start state)",
     )
-    p.add_argument(
-        "--metric",
-        choices=["l1", "linf"],
-        default="l1",
-        help="distance between valuations (default: l1, the paper's)",
-    )
-    p.add_argument(
-        "--region-distance",
-        choices=["set", "hausdorff"],
-        default="set",
-        help="distance between guard regions for Phi_sym (default: set)",
-    )
-    add_max_locations(p)
-    p.set_defaults(func=run)
+    common.add_options(p, "metric", "region_distance")
+    common.add_max_locations(p)
 
 
 def _names(text: str | None) -> list[str]:
@@ -101,19 +72,23 @@ def _check_output(args: argparse.Namespace) -> None:
     out = args.output
     if args.potential:
         if out in (None, "-"):
-            raise UsageError("sadsl viz: --potential needs -o OUT.png (or .svg, .pdf)")
+            raise common.UsageError("sadsl viz: --potential needs -o OUT.png (or .svg, .pdf)")
         if Path(out).suffix.lower() not in _FIGURE:
-            raise UsageError(f"sadsl viz: cannot write heatmaps to {out} (use .png, .svg or .pdf)")
+            raise common.UsageError(
+                f"sadsl viz: cannot write heatmaps to {out} (use .png, .svg or .pdf)"
+            )
     else:
         if args.task or args.locations or args.axes or args.at:
-            raise UsageError("sadsl viz: --task, --locations, --axes and --at go with --potential")
+            raise common.UsageError(
+                "sadsl viz: --task, --locations, --axes and --at go with --potential"
+            )
         if out not in (None, "-") and Path(out).suffix.lower() not in _AUTOMATON:
-            raise UsageError(
+            raise common.UsageError(
                 f"sadsl viz: cannot write an automaton to {out} (use .dot, .svg, .png or .pdf)"
             )
     unknown = sorted(set(_names(args.annotate)) - {"eta", "phi_sym"})
     if unknown:
-        raise UsageError(
+        raise common.UsageError(
             f"sadsl viz: unknown --annotate value(s) {', '.join(unknown)} (use eta, phi_sym)"
         )
 
@@ -122,8 +97,8 @@ def run(args: argparse.Namespace) -> int:
     from ..compile import compile_spec
 
     _check_output(args)
-    with formula_limits(args):
-        spec = load_spec(args.spec, check=False)  # compile_spec checks it (once)
+    with common.formula_limits(args):
+        spec = common.load_spec(args.spec, check=False)  # compile_spec checks it (once)
         compiled = compile_spec(spec, metric=args.metric, region_distance=args.region_distance)
     walls = start = None
     axes, at = _plane_args(args)
@@ -141,17 +116,19 @@ def run(args: argparse.Namespace) -> int:
             raise  # the CLI reports it with its path (exit 2)
         if isinstance(exc, GraphvizMissingError):
             wrote = f"; wrote {exc.dot_path} instead" if exc.dot_path else ""
-            err(
+            common.err(
                 f"sadsl viz: Graphviz 'dot' is not on PATH{wrote} "
                 "(install it: apt-get install graphviz, or brew install graphviz)"
             )
-            return EXIT_TOOL
+            return common.EXIT_TOOL
         if isinstance(exc, MatplotlibMissingError):
-            err("sadsl viz: heatmaps need matplotlib (install it: pip install 'sadsl[plot]')")
-            return EXIT_TOOL
+            common.err(
+                "sadsl viz: heatmaps need matplotlib (install it: pip install 'sadsl[plot]')"
+            )
+            return common.EXIT_TOOL
         for d in exc.diagnostics:
-            err(render_diagnostic(d, args.spec))
-        return EXIT_ERRORS
+            common.err(render_diagnostic(d, args.spec))
+        return common.EXIT_ERRORS
 
 
 def _plane_args(args: argparse.Namespace) -> tuple[list[str] | None, dict[str, int]]:
@@ -164,7 +141,7 @@ def _plane_args(args: argparse.Namespace) -> tuple[list[str] | None, dict[str, i
                 raise ValueError
             at[name.strip()] = int(value)
         except ValueError:
-            raise UsageError(f"sadsl viz: --at wants VAR=INTEGER, got {item!r}") from None
+            raise common.UsageError(f"sadsl viz: --at wants VAR=INTEGER, got {item!r}") from None
     return axes, at
 
 
@@ -180,10 +157,10 @@ def _task_cells(
     from ..render.plane import plane_axes
     from ..rl.tasks import label_problems
 
-    task = load_task(task_path(path))
+    task = load_task(common.task_path(path))
     problems = label_problems(compiled, task.mdp)
     if problems:
-        raise UsageError(
+        raise common.UsageError(
             f"sadsl viz: {path} does not fit this spec: {problems[0][1]} ({problems[0][2]})"
         )
     mdp = task.mdp
@@ -208,9 +185,9 @@ def _automaton(args: argparse.Namespace, compiled: CompiledSpec) -> int:
     if args.output in (None, "-"):
         sys.stdout.write(to_dot(compiled, annotate=annotate, layout=args.layout))
     else:
-        announce_directory(args.output)
+        common.announce_directory(args.output)
         render(compiled, args.output, annotate=annotate, layout=args.layout)
-    return EXIT_OK
+    return common.EXIT_OK
 
 
 def _potential(
@@ -229,7 +206,7 @@ def _potential(
             compiled, walls=walls, start=start, locations=locations, axes=axes, at=at
         )
     except ValueError as exc:
-        raise UsageError(f"sadsl viz: {exc}") from None
-    announce_directory(args.output)
+        raise common.UsageError(f"sadsl viz: {exc}") from None
+    common.announce_directory(args.output)
     save_figure(fig, args.output)
-    return EXIT_OK
+    return common.EXIT_OK
