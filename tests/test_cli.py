@@ -348,7 +348,7 @@ def test_other_write_errors_are_still_reported(tmp_path: Path) -> None:
 
 
 def test_bench_measures_one_run_in_a_fresh_process() -> None:
-    from sadsl.experiments.measure import one_run
+    from sadsl.experiments.bench.measure import one_run
 
     r = one_run("reach")
     assert r["task"] == "reach" and r["steps"] > 0 and r["checkpoints"] == 101

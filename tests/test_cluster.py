@@ -107,9 +107,9 @@ def test_a_worker_killed_mid_sweep(
 ) -> None:
     """One worker is killed while runs are in flight: the sweep completes, every run once,
     the numbers identical to an undisturbed sweep."""
-    from sadsl.experiments.cluster import dask_backend
-    from sadsl.experiments.plan import plan_jobs
-    from sadsl.experiments.sweep import run_sweep
+    from sadsl.experiments.sweep.cluster import dask_backend
+    from sadsl.experiments.sweep.driver import run_sweep
+    from sadsl.experiments.sweep.plan import plan_jobs
 
     address, workers = scheduler
     jobs = plan_jobs(
@@ -235,7 +235,7 @@ def test_without_the_extra_one_line_names_it(tmp_path: Path, flags: list[str]) -
 
 def test_an_unreachable_scheduler() -> None:
     from sadsl.errors import SweepError
-    from sadsl.experiments.cluster import dask_backend
+    from sadsl.experiments.sweep.cluster import dask_backend
 
     with pytest.raises(
         SweepError, match=r"cannot connect to the Dask scheduler at tcp://127\.0\.0\.1:9"

@@ -121,7 +121,7 @@ def test_version_short_flag(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_one_process_is_singular() -> None:
     from sadsl.commands.experiment import processes
-    from sadsl.experiments.executors import LocalPool
+    from sadsl.experiments.sweep.executors import LocalPool
 
     assert processes(1) == "1 process" and processes(2) == "2 processes"
     pool = LocalPool(1)

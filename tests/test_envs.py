@@ -17,6 +17,7 @@ import pytest
 import sadsl
 from sadsl.cli import main
 from sadsl.errors import TaskError
+from sadsl.experiments.analysis.statistics import wilson
 from sadsl.experiments.run import train
 from sadsl.rl import build_product, solve_product
 from sadsl.rl.envs import MDPError
@@ -27,7 +28,6 @@ from sadsl.rl.learners import (
     policy_q,
     product_tables,
     sampled_acceptance,
-    wilson,
 )
 
 ROOT = Path(__file__).resolve().parents[1]

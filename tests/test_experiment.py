@@ -15,7 +15,7 @@ import pytest
 
 from sadsl.cli import main
 from sadsl.experiments.run import CURVE_COLUMNS
-from sadsl.experiments.sweep import plan_jobs
+from sadsl.experiments.sweep.plan import plan_jobs
 
 ROOT = Path(__file__).resolve().parents[1]
 TASKS = ["reach", "recurrence", "sequential", "branching"]
@@ -224,7 +224,7 @@ def test_ctrl_c_keeps_finished_runs_and_resume_completes(tmp_path: Path) -> None
 
 
 def test_work_counts_training_rollout_and_exact_steps() -> None:
-    from sadsl.experiments.work import run_work
+    from sadsl.experiments.sweep.work import run_work
 
     w = run_work(
         episodes=40, every=5, episode_steps=25, horizon=25, rollouts=100, product_states=612
@@ -243,7 +243,8 @@ def test_work_counts_training_rollout_and_exact_steps() -> None:
 def test_sweep_progress_is_work_weighted(tmp_path: Path) -> None:
     """A sweep's progress counts work: the big sequential run dwarfs a reach run that has
     almost as many episodes (by episode count it would be a third of the sweep)."""
-    from sadsl.experiments.sweep import plan_jobs, plan_work
+    from sadsl.experiments.sweep.driver import plan_work
+    from sadsl.experiments.sweep.plan import plan_jobs
 
     jobs, _ = plan_jobs(["reach", "sequential"], methods=["sparse"], seeds=[0], out_dir=tmp_path)
     work = plan_work(jobs)
@@ -308,7 +309,7 @@ def test_report_holds_exactly_the_planned_runs(tmp_path: Path) -> None:
     folder is left out with a note instead of a traceback."""
     import shutil
 
-    from sadsl.experiments.report import load_runs
+    from sadsl.experiments.analysis.aggregate import load_runs
 
     out = tmp_path / "sweep"
     args = ["experiment", "reach", "--methods", "symbolic,sparse", "--seeds", "0",

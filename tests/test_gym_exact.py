@@ -19,6 +19,7 @@ gym = pytest.importorskip("gymnasium")
 import sadsl  # noqa: E402
 import sadsl.gym  # noqa: E402
 from sadsl import load_task  # noqa: E402
+from sadsl.experiments.analysis.statistics import wilson  # noqa: E402
 from sadsl.experiments.run import train  # noqa: E402
 from sadsl.gym import FiniteMDPEnv, GymArgumentError, SpecWrapper  # noqa: E402
 from sadsl.gym.exact import exact_acceptance, exact_evaluation  # noqa: E402
@@ -73,7 +74,7 @@ def monte_carlo(
 
 
 def assert_within(exact: float, accepted: int) -> None:
-    lo, hi = evaluate.wilson(accepted, ROLLOUTS, Z)
+    lo, hi = wilson(accepted, ROLLOUTS, Z)
     assert lo <= exact <= hi, (exact, accepted / ROLLOUTS, (lo, hi))
 
 
@@ -236,7 +237,7 @@ def test_a_toy_text_env_in_a_spec_wrapper_agrees_with_value_iteration_and_rollou
             if terminated or truncated:
                 break
         wins += info["is_success"]
-    lo, hi = evaluate.wilson(wins, n, Z)
+    lo, hi = wilson(wins, n, Z)
     assert lo <= value <= hi and 0.7 < value < 0.76  # the map's optimum is about 0.74
 
 

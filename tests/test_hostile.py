@@ -383,7 +383,7 @@ def test_a_sweep_plan_with_a_path_for_a_name_is_damaged(
     import json
 
     from sadsl.errors import SweepError
-    from sadsl.experiments.plan import read_plan
+    from sadsl.experiments.sweep.plan import read_plan
 
     run_ = {
         "task_path": str(SPECS / "reach.toml"),

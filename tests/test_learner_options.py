@@ -338,7 +338,7 @@ def test_unknown_configuration_is_a_task_error() -> None:
 
 
 def test_sweep_plans_every_configuration(tmp_path: Path) -> None:
-    from sadsl.experiments.sweep import plan_jobs
+    from sadsl.experiments.sweep.plan import plan_jobs
 
     jobs, _ = plan_jobs(["reach"], methods=["symbolic"], seeds=[0], out_dir=tmp_path)
     assert [(j.configuration, j.name) for j in jobs] == [

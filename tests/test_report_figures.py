@@ -14,9 +14,15 @@ pytest.importorskip("matplotlib")
 
 from test_verdicts import _write
 
-from sadsl.experiments.plots import COLORS, LINESTYLES, plot_profile, plot_sampled, plot_task
-from sadsl.experiments.report import Report, build_report
-from sadsl.experiments.stats import generator, mean_band
+from sadsl.experiments.analysis.aggregate import Report, build_report
+from sadsl.experiments.analysis.plots import (
+    COLORS,
+    LINESTYLES,
+    plot_profile,
+    plot_sampled,
+    plot_task,
+)
+from sadsl.experiments.analysis.statistics import generator, mean_band
 
 
 @pytest.fixture

@@ -13,6 +13,7 @@ from gridtasks import grid_of
 
 import sadsl
 from sadsl import load_task
+from sadsl.experiments.analysis.statistics import wilson
 from sadsl.experiments.run import checkpoints, train
 from sadsl.rl import build_product, solve_product
 from sadsl.rl.envs.gridworld import GridWorld, parse_ascii_map
@@ -23,7 +24,6 @@ from sadsl.rl.learners import (
     policy_q,
     product_tables,
     sampled_acceptance,
-    wilson,
 )
 from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
 from sadsl.rl.rewards import reward_tables

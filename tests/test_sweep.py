@@ -26,9 +26,9 @@ from sadsl.errors import (
     SweepError,
     TaskError,
 )
-from sadsl.experiments.executors import ExecutorBackend
-from sadsl.experiments.plan import Job, plan_jobs, read_plan
-from sadsl.experiments.sweep import run_sweep
+from sadsl.experiments.sweep.driver import run_sweep
+from sadsl.experiments.sweep.executors import ExecutorBackend
+from sadsl.experiments.sweep.plan import Job, plan_jobs, read_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--methods", "sparse,symbolic", "--seeds", "0,100", "--episodes-scale", "0.02"]
@@ -308,7 +308,7 @@ def test_an_invalid_task_under_resume_is_a_clean_error(
 def test_a_killed_pool_worker_is_replaced(reference: Path, tmp_path: Path) -> None:
     """The local pool: a worker killed mid-run breaks the pool; it is restarted and the
     runs in flight are run again, each written once, with the same numbers."""
-    from sadsl.experiments.executors import LocalPool
+    from sadsl.experiments.sweep.executors import LocalPool
 
     class Killing(LocalPool):
         killed = False

@@ -17,12 +17,12 @@ pytest.importorskip("scipy")
 
 from sadsl.cli import main
 from sadsl.errors import ClaimsError
-from sadsl.experiments.claims import Claim, bundled_claims, parse_claims
-from sadsl.experiments.report import build_report
-from sadsl.experiments.results import write_results
+from sadsl.experiments.analysis.aggregate import build_report
+from sadsl.experiments.analysis.claims import Claim, bundled_claims, parse_claims
+from sadsl.experiments.analysis.results import write_results
+from sadsl.experiments.analysis.seedstats import analyse
+from sadsl.experiments.analysis.verdicts import evaluate_claims
 from sadsl.experiments.run import RunRecord, write_run
-from sadsl.experiments.seedstats import analyse
-from sadsl.experiments.verdicts import evaluate_claims
 
 EPISODES = list(range(1, 102, 10))
 

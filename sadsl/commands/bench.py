@@ -40,7 +40,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..experiments.bench import bench, format_bench
+    from ..experiments.bench.suite import bench, format_bench
 
     result = bench(
         args.task,

@@ -109,7 +109,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument(
         "--claims",
         metavar="FILE",
-        help="the claims to decide (TOML; default: the paper's, sadsl/experiments/claims.toml)",
+        help="the claims to decide (TOML; default: the paper's, experiments/analysis/claims.toml)",
     )
     p.set_defaults(func=run)
 
@@ -154,9 +154,9 @@ def run(args: argparse.Namespace) -> int:
     import os
 
     from ..errors import SweepError
-    from ..experiments.plan import plan_jobs, read_plan
     from ..experiments.progress import Progress
-    from ..experiments.sweep import run_sweep
+    from ..experiments.sweep.driver import run_sweep
+    from ..experiments.sweep.plan import plan_jobs, read_plan
     from ..rl.tasks import PAPER_TASKS
 
     scale = _scale(args)
@@ -212,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
         if not jobs:
             raise UsageError("sadsl: no runs: the requested methods apply to none of the tasks")
         if args.claims is not None:  # a bad claims file is reported before the sweep runs
-            from ..experiments.claims import load_claims
+            from ..experiments.analysis.claims import load_claims
             from ..rl.methods import method_names
 
             load_claims(args.claims, methods=frozenset(method_names()))
@@ -220,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
         where = backend.description if backend is not None else processes(n_jobs)
         episodes = sum(j.episodes for j in jobs)
         err(f"sadsl experiment: {len(jobs)} runs ({episodes:,} episodes) on {where} -> {out}")
-        bar = Progress(1, "experiment", unit="work", parts=20)  # sadsl.experiments.work
+        bar = Progress(1, "experiment", unit="work", parts=20)  # sadsl.experiments.sweep.work
         t0 = time.perf_counter()
         try:
             result = run_sweep(
@@ -279,7 +279,7 @@ def _backend(args: argparse.Namespace, n_jobs: int) -> Any:
     """The Dask backend the flags ask for, or None for the local process pool."""
     if not (args.scheduler or args.cluster):
         return None
-    from ..experiments.cluster import dask_backend, read_cluster_config
+    from ..experiments.sweep.cluster import dask_backend, read_cluster_config
 
     config = read_cluster_config(args.cluster_config, args.cluster) if args.cluster_config else None
     return dask_backend(
@@ -289,7 +289,7 @@ def _backend(args: argparse.Namespace, n_jobs: int) -> Any:
 
 def _dry_run(args: argparse.Namespace) -> int:
     from ..errors import SweepError
-    from ..experiments.cluster import job_script, read_cluster_config
+    from ..experiments.sweep.cluster import job_script, read_cluster_config
 
     try:
         config = read_cluster_config(args.cluster_config, args.cluster)
@@ -308,7 +308,7 @@ def _dry_run(args: argparse.Namespace) -> int:
 def write_report(
     out: str | Path, *, plots: bool = True, claims: str | Path | None = None
 ) -> list[Path]:
-    """The report of the runs in ``out`` (:func:`sadsl.experiments.results.write_results`)."""
-    from ..experiments.results import write_results
+    """The report of the runs in ``out`` (``experiments.analysis.results.write_results``)."""
+    from ..experiments.analysis.results import write_results
 
     return write_results(out, plots=plots, claims=claims, note=err)

@@ -1,1 +1,3 @@
-"""Experiments: sweeps of training runs, their reports, plots and progress display."""
+"""Experiments: one training run, sweeps of runs, their analysis, and the benchmarks."""
+
+__all__: list[str] = []

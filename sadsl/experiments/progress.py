@@ -1,7 +1,7 @@
 """Progress for long runs: a bar on a terminal (tqdm when installed), plain lines otherwise.
 
 The count is whatever the caller measures work in: episodes for one run, or the steps of
-work of :mod:`sadsl.experiments.work` for a sweep, so that the estimated time left is
+work of :mod:`sadsl.experiments.sweep.work` for a sweep, so that the estimated time left is
 honest across runs of very different cost.
 
 Progress never costs the work it reports on: when its stream fails (``2>&1 | head -2``

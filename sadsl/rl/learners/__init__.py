@@ -13,7 +13,6 @@ from .evaluate import (
     greedy_policy,
     policy_q,
     sampled_acceptance,
-    wilson,
 )
 from .qlearning import ENGINES, Engine, KernelInputs, QLearner, kernel_inputs, make_engine
 from .solve import Solution, solve_product
@@ -39,5 +38,4 @@ __all__ = [
     "product_tables",
     "sampled_acceptance",
     "solve_product",
-    "wilson",
 ]

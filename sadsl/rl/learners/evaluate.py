@@ -1,5 +1,5 @@
 """Evaluating greedy policies: sampled rollouts (the paper's estimate) and the exact
-acceptance probability on the known model; Wilson intervals (SEMANTICS.md 7.3).
+acceptance probability on the known model.
 
 The rollouts kernel is written once over flat tables and run by the two engines like the
 training kernel (:mod:`sadsl.rl.learners.jit`).  Ties between greedy actions in rollouts
@@ -37,7 +37,6 @@ __all__ = [
     "MIX",
     "TIE_POOL",
     "TRACE_LIMIT",
-    "Z95",
     "Evaluator",
     "exact_acceptance",
     "greedy_caches",
@@ -47,29 +46,12 @@ __all__ = [
     "sampled_acceptance",
     "to_published",
     "to_storage",
-    "wilson",
 ]
 
-Z95 = 1.959964
 TIE_POOL = 4096  # tie-breaking uniforms per checkpoint, spread over states by hashing
 MIX = 2654435761  # odd: (state * MIX) % TIE_POOL is a bijection on residues
 TRACE_LIMIT = 1 << 24  # rows an exact evaluation remembers for reuse, at most
 _NONE = np.zeros(0, dtype=np.int64)  # no trace
-
-
-def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """The Wilson score interval of a binomial proportion.
-
-    >>> [round(v, 4) for v in wilson(250, 500)]
-    [0.4563, 0.5437]
-    """
-    if n <= 0:
-        return (0.0, 1.0)
-    p = successes / n
-    denom = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
 
 
 def greedy_policy(q: NDArray[np.float64], pool: NDArray[np.float64]) -> NDArray[np.int64]:

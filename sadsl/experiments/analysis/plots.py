@@ -18,9 +18,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..render.figures import save_figure
-from ..rl.methods import methods
-from .report import Report, pooled
+from ...render.figures import save_figure
+from ...rl.methods import methods
+from .aggregate import Report, pooled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -102,7 +102,7 @@ def plot_task(report: Report, task: str) -> Figure:
     """The exact curves with their seed-level 95% bootstrap bands."""
     import numpy as np
 
-    from .stats import generator, mean_band
+    from .statistics import generator, mean_band
 
     fig, panels = _panels(report, task)
     p_star = 1.0
@@ -146,7 +146,7 @@ def plot_profile(report: Report, task: str) -> Figure:
     τ·p*, against τ, with its seed-level 95% bootstrap band."""
     import numpy as np
 
-    from .stats import generator, mean_band
+    from .statistics import generator, mean_band
 
     fig, panels = _panels(report, task)
     taus = np.linspace(0.0, 1.0, 201)

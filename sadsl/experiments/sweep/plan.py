@@ -19,12 +19,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import ArgumentValueError, NotApplicableError, SweepError
-from ..rl.methods import get_method
-from ..rl.tasks import PAPER_TASKS, Task, find_task
-from ..rl.tasks.located import Override
-from ..support.inputs import read_input
-from ..support.outputs import atomic_write_text
+from ...errors import ArgumentValueError, NotApplicableError, SweepError
+from ...rl.methods import get_method
+from ...rl.tasks import PAPER_TASKS, Task, find_task
+from ...rl.tasks.located import Override
+from ...support.inputs import read_input
+from ...support.outputs import atomic_write_text
 
 __all__ = [
     "FINGERPRINT_PARTS",
@@ -69,7 +69,7 @@ class Job:
 
     def load(self) -> Task:
         """The job's task: its file with the job's overrides applied."""
-        from ..api import load_task
+        from ...api import load_task
 
         return load_task(self.task_path, self.override_list())
 
@@ -79,7 +79,7 @@ class Job:
 
     @property
     def name(self) -> str:
-        from .run import run_dir_name
+        from ..run import run_dir_name
 
         return run_dir_name(self.task, self.method, self.seed, self.configuration)
 
@@ -137,7 +137,7 @@ def task_fingerprint(task: Task) -> dict[str, str]:
 
 def job_fingerprint(job: Job, task: Mapping[str, str]) -> dict[str, Any]:
     """The fingerprint a finished run records in its ``run.json``."""
-    from .. import __version__
+    from ... import __version__
 
     return {**task, "engine": job.engine, "sadsl": __version__, "episodes": job.episodes}
 
@@ -186,7 +186,7 @@ def plan_jobs(
     ``[configurations.NAME]``, or the requested ones it has) x (requested and applicable)
     method x seed (each task's first ``max_seeds`` seeds, when given).  ``overrides``
     (``--set``) change keys of every task file, validated as the file is."""
-    from ..api import load_task
+    from ...api import load_task
 
     scale = check_scale(episodes_scale)
     encoded = (
@@ -261,7 +261,7 @@ class Plan:
 
 
 def _version() -> str:
-    from .. import __version__
+    from ... import __version__
 
     return __version__
 

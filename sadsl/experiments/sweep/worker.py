@@ -12,8 +12,8 @@ import os
 import time
 from typing import Any
 
-from ..errors import NotApplicableError
-from ..rl.tasks import Task
+from ...errors import NotApplicableError
+from ...rl.tasks import Task
 from .plan import Job
 
 __all__ = ["THREAD_VARS", "execute", "init_worker", "setup_worker"]
@@ -48,7 +48,7 @@ def execute(job: Job, task: Task | None, numba_cache_dir: str | None = None) -> 
     unless the worker has one (numba is not loaded before the first run's training)."""
     if numba_cache_dir:
         setup_worker(numba_cache_dir)
-    from .run import curve_csv, train
+    from ..run import curve_csv, train
 
     if task is None:
         task = job.load()

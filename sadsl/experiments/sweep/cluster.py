@@ -19,10 +19,10 @@ from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
-from ..errors import SweepError
-from ..rl.tasks import Task
-from ..support.inputs import read_input
-from ..support.tomls import loads as toml_loads
+from ...errors import SweepError
+from ...rl.tasks import Task
+from ...support.inputs import read_input
+from ...support.tomls import loads as toml_loads
 from .executors import ExecutorBackend
 from .plan import Job
 from .worker import execute

@@ -1,6 +1,6 @@
 """The paper's claims as data: a TOML file of comparisons, read and validated with positions.
 
-The bundled file (``sadsl/experiments/claims.toml``) states each of the paper's claims
+The bundled file (``sadsl/experiments/analysis/claims.toml``) states each of the paper's claims
 about its experiments as one comparison of methods (see that file's header for the
 kinds); :mod:`.verdicts` decides each from the seed-level statistics.  Every problem of
 a claims file is reported at once, at its line, as a :class:`~sadsl.errors.ClaimsError`
@@ -18,9 +18,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import ClaimsError, Diagnostic, SourceFile, Span
-from ..support.inputs import read_input
-from ..support.tomls import loads as toml_loads
+from ...errors import ClaimsError, Diagnostic, SourceFile, Span
+from ...support.inputs import read_input
+from ...support.tomls import loads as toml_loads
 
 __all__ = ["KINDS", "Claim", "bundled_claims", "load_claims", "parse_claims"]
 
@@ -255,8 +255,8 @@ def load_claims(path: str | Path, *, methods: frozenset[str] | None = None) -> t
 
 
 def bundled_claims() -> tuple[Claim, ...]:
-    """The paper's claims shipped with sadsl (``sadsl/experiments/claims.toml``)."""
-    from ..rl.methods import method_names
+    """The paper's claims shipped with sadsl (``sadsl/experiments/analysis/claims.toml``)."""
+    from ...rl.methods import method_names
 
     text = resources.files(__package__).joinpath("claims.toml").read_text(encoding="utf-8")
     return parse_claims(text, "claims.toml", methods=frozenset(method_names()))

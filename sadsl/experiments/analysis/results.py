@@ -15,9 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..rl.learners import wilson
-from ..support.outputs import atomic_write_text
-from .report import (
+from ...support.outputs import atomic_write_text
+from .aggregate import (
     SUMMARY_FORMAT,
     THRESHOLDS,
     Report,
@@ -26,11 +25,12 @@ from .report import (
     tau_lines,
     write_tables,
 )
+from .statistics import wilson
 
 if TYPE_CHECKING:
     from .claims import Claim
     from .seedstats import Analysis
-    from .stats import Estimate, Spread
+    from .statistics import Estimate, Spread
     from .verdicts import Verdict
 
 __all__ = ["results_document", "results_markdown", "write_results"]
@@ -41,7 +41,7 @@ Note = Callable[[str], None]
 def results_document(report: Report, analysis: Analysis, verdicts: list[Verdict]) -> dict[str, Any]:
     """``summary.json``: every group with its statistics (value, interval, estimator),
     every pair of methods, every claim's verdict, and the estimators by name."""
-    from .stats import ESTIMATORS
+    from .statistics import ESTIMATORS
 
     groups = []
     for s in report.summaries:
@@ -177,7 +177,7 @@ def write_results(
 ) -> list[Path]:
     """Every result file of the sweep in ``out``; ``claims`` replaces the bundled claims
     file; ``note`` is told what is left out (no scipy, no matplotlib)."""
-    from ..rl.methods import method_names
+    from ...rl.methods import method_names
     from .claims import bundled_claims, load_claims
 
     tell = note or (lambda _msg: None)

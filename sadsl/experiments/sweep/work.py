@@ -16,7 +16,7 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass
 
-from .run import checkpoints
+from ..run import checkpoints
 
 __all__ = ["RunWork", "run_work"]
 

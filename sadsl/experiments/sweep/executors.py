@@ -17,7 +17,7 @@ from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
-from ..rl.tasks import Task
+from ...rl.tasks import Task
 from .plan import Job
 from .worker import execute, init_worker
 

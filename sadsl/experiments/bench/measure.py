@@ -26,7 +26,7 @@ def _run(args: list[str]) -> tuple[float, float, float]:
     with tempfile.NamedTemporaryFile(prefix="sadsl-peak-", suffix=".json") as peak_file:
         t0 = time.perf_counter()
         proc = subprocess.Popen(
-            [sys.executable, "-m", "sadsl.experiments.measure", peak_file.name, *args],
+            [sys.executable, "-m", "sadsl.experiments.bench.measure", peak_file.name, *args],
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
         )
@@ -53,7 +53,7 @@ def _high_water_kb() -> int:
 
 
 def _measured_main(argv: list[str]) -> int:
-    """``python -m sadsl.experiments.measure PEAK_FILE ARGS...``: run ``sadsl ARGS`` here,
+    """``python -m sadsl.experiments.bench.measure PEAK_FILE ARGS...``: run ``sadsl ARGS`` here,
     then write this process's and its children's peak memory to PEAK_FILE."""
     import resource
     import runpy

@@ -17,14 +17,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..api import load_task
-from ..compile import compile_spec
-from ..rl.learners import TIE_POOL, kernel_inputs, make_engine, product_tables, solve_product
-from ..rl.learners.dense import dense_exact_acceptance
-from ..rl.learners.evaluate import Evaluator, greedy_caches
-from ..rl.product import build_product
-from ..rl.rewards import reward_tables
-from ..rl.tasks import Task
+from ...api import load_task
+from ...compile import compile_spec
+from ...rl.learners import TIE_POOL, kernel_inputs, make_engine, product_tables, solve_product
+from ...rl.learners.dense import dense_exact_acceptance
+from ...rl.learners.evaluate import Evaluator, greedy_caches
+from ...rl.product import build_product
+from ...rl.rewards import reward_tables
+from ...rl.tasks import Task
 from .measure import one_run, whole_sweep
 
 __all__ = ["AUTHORS_STEPS_PER_SECOND", "bench"]
@@ -104,7 +104,7 @@ def _evaluation(task: Task, episodes: int, repeat: int) -> dict[str, float]:
 
 
 def _train_q(task: Task, episodes: int) -> NDArray[np.float64]:
-    from .run import train
+    from ..run import train
 
     q = train(task, "symbolic", 0, episodes=episodes).q
     assert q is not None

@@ -23,9 +23,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import SweepError
-from ..rl.tasks import Task, TrainConfig
-from ..support.outputs import atomic_write_text, make_directory
+from ...errors import SweepError
+from ...rl.tasks import Task, TrainConfig
+from ...support.outputs import atomic_write_text, make_directory
 from .executors import Backend, LocalPool
 from .plan import Job, Plan, plan_jobs, read_plan, task_fingerprint, write_plan
 from .resume import check_fresh, check_resume, expected_fingerprint, run_state
@@ -47,9 +47,9 @@ class SweepResult:
 
 
 def plan_work(jobs: Sequence[Job], tasks: Mapping[str, Task] | None = None) -> dict[str, RunWork]:
-    """Each job's work (:mod:`sadsl.experiments.work`), by job name; each task is loaded
+    """Each job's work (:mod:`sadsl.experiments.sweep.work`), by job name; each task is loaded
     (unless given) and its product built once."""
-    from ..rl.product import build_product
+    from ...rl.product import build_product
 
     sizes: dict[tuple[str, str], tuple[TrainConfig, int, int]] = {}
     products: dict[str, tuple[int, int]] = {}

@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from . import stats
-from .report import THRESHOLDS, MethodSummary, Report
+from . import statistics as stats
+from .aggregate import THRESHOLDS, MethodSummary, Report
 
 __all__ = [
     "METRICS",

@@ -41,10 +41,12 @@ __all__ = [
     "mean_estimate",
     "probability_of_improvement",
     "spread",
+    "wilson",
 ]
 
 CONFIDENCE = 0.95
 RESAMPLES = 10_000
+Z95 = 1.959964  # the normal quantile of a two-sided 95% interval (the Wilson interval)
 _ROOT_SEED = 20_240_601  # the statistics' own seed; the runs' seeds are never reused here
 
 Statistic = Callable[..., Any]
@@ -343,3 +345,18 @@ def spread(hits: Sequence[int | None]) -> Spread:
         else:
             q.append(values[lo] + (pos - lo) * (values[hi] - values[lo]))
     return Spread(q[0], q[1], q[2], len(values) - never, never)
+
+
+def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """The Wilson score interval of a binomial proportion.
+
+    >>> [round(v, 4) for v in wilson(250, 500)]
+    [0.4563, 0.5437]
+    """
+    if n <= 0:
+        return (0.0, 1.0)
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))

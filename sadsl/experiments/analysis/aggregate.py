@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from ..rl.learners import wilson
-from ..rl.methods import methods
-from ..rl.tasks import PAPER_TASKS
-from ..support.outputs import atomic_write_text
-from .run import CURVE_COLUMNS
+from ...rl.methods import methods
+from ...rl.tasks import PAPER_TASKS
+from ...support.outputs import atomic_write_text
+from ..run import CURVE_COLUMNS
+from .statistics import wilson
 
 __all__ = [
     "CONFIGURATION_ORDER",
@@ -73,8 +73,8 @@ class Run:
 
 def _planned(out_dir: Path) -> set[str] | None:
     """The run folders ``OUT/sweep.json`` plans (None without a readable plan)."""
-    from ..errors import SweepError
-    from .plan import read_plan
+    from ...errors import SweepError
+    from ..sweep.plan import read_plan
 
     if not (out_dir / "sweep.json").is_file():
         return None

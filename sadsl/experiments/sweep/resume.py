@@ -18,9 +18,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
-from ..errors import Diagnostic, SweepError
+from ...errors import Diagnostic, SweepError
+from ..run import CURVE_COLUMNS
 from .plan import FINGERPRINT_PARTS, Job, Plan, job_fingerprint
-from .run import CURVE_COLUMNS
 
 __all__ = [
     "RunState",

@@ -29,7 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from . import stats
+from . import statistics as stats
 from .claims import Claim
 from .seedstats import Analysis, aligned, oriented
 

@@ -1,0 +1,3 @@
+"""The benchmarks behind ``sadsl bench``: the RL backend's speed, one run, a whole sweep."""
+
+__all__: list[str] = []
