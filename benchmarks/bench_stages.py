@@ -55,7 +55,8 @@ IO = r"""
 import json, sys, tempfile, time
 from pathlib import Path
 import numpy as np
-from sadsl.experiments.analysis.aggregate import build_report, write_tables
+from sadsl.experiments.analysis.aggregate import build_report
+from sadsl.experiments.analysis.tables import write_tables
 from sadsl.experiments.run import RunRecord, run_dir_name, write_run
 out = Path(sys.argv[1])
 if not (out / "runs").is_dir():  # a sweep-sized set of runs: 1,440 curves of 1,001 points

@@ -34,7 +34,7 @@ from ..rl.tasks import Task, TrainConfig
 from ..support.arguments import arg, check_choice, check_instance
 from ..support.outputs import atomic_write_bytes, atomic_write_text, make_directory
 from ..support.values import EPISODES, SEED
-from .limits import check_run_memory
+from .limits import RunSize, check_run_memory
 
 __all__ = [
     "CURVE_COLUMNS",
@@ -154,17 +154,21 @@ def train(
     ``keep_q=False`` leaves the final Q table out of the record (a sweep saves memory)."""
     n_episodes, seed = _checked(task, method, seed, episodes, engine)
     m = get_method(method)
-    cfg = task.train
     product = product if product is not None else build_product(task)
+    cfg = task.train  # with time_in_state resolved for this product: the protocol of the run
+    resolved = dataclasses.replace(cfg, time_in_state=product.time_in_state(cfg.time_in_state))
+    tables = 1 + (cfg.learner == "double") + (cfg.learning_rate.kind == "visits")
     check_run_memory(
         task.name,
-        product.n_states,
-        product.n_actions,
-        product.horizon,
-        product.time_in_state(cfg.time_in_state),
-        n_episodes,
-        cfg.eval_rollouts,
-        tables=1 + (cfg.learner == "double") + (cfg.learning_rate.kind == "visits"),
+        RunSize(
+            product.n_states,
+            product.n_actions,
+            product.horizon,
+            resolved.time_in_state,
+            n_episodes,
+            cfg.eval_rollouts,
+            tables,
+        ),
     )
     learner = make_learner(m, task, product, cfg, n_episodes, engine)
     train_ss, eval_ss = np.random.SeedSequence(seed).spawn(2)
@@ -224,9 +228,7 @@ def train(
     record.extra = learner.extra()
     if task.overrides:  # the keys set from outside the task file (--set, load_task(...))
         record.extra["overrides"] = {f"{o.section}.{o.key}": o.value for o in task.overrides}
-    record.extra["protocol"] = protocol(
-        dataclasses.replace(cfg, time_in_state=product.time_in_state(cfg.time_in_state)), n_episodes
-    )
+    record.extra["protocol"] = protocol(resolved, n_episodes)
     return record
 
 

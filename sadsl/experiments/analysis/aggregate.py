@@ -1,4 +1,5 @@
-"""The sweep's report, built from the run files: combined CSVs, summary table, summary.md.
+"""A sweep's runs aggregated: each run read from its files, grouped by task, method and
+configuration, and pooled per checkpoint.
 
 Per checkpoint, the sampled estimate is pooled over seeds (X successes of n = seeds x
 rollouts) with a Wilson 95% interval (SEMANTICS.md 7.3); the exact acceptance is averaged.
@@ -8,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import io
-import itertools
 import json
 import math
 import statistics
@@ -22,28 +22,23 @@ import numpy as np
 
 from ...rl.methods import methods
 from ...rl.tasks import PAPER_TASKS
-from ...support.outputs import atomic_write_text
 from ..run import CURVE_COLUMNS
+from .metrics import THRESHOLDS, auc, first_reach
 from .statistics import wilson
 
 __all__ = [
     "CONFIGURATION_ORDER",
     "DEFAULT_CONFIGURATION",
-    "SUMMARY_FORMAT",
-    "THRESHOLDS",
+    "POOLED_COLUMNS",
     "MethodSummary",
     "Report",
     "Run",
     "build_report",
     "load_runs",
     "pooled",
-    "summary_markdown",
-    "tau_lines",
-    "write_tables",
+    "read_curve",
 ]
 
-THRESHOLDS = (0.9, 0.99)
-SUMMARY_FORMAT = "sadsl-summary/2"  # an object of groups (and pairs, claims); /1 was a list
 POOLED_COLUMNS = (
     "episode",
     "successes",
@@ -150,22 +145,6 @@ def load_runs(out_dir: str | Path, note: Callable[[str], None] | None = None) ->
     return runs
 
 
-def _first_reach(episodes: list[float], values: list[float], level: float) -> int | None:
-    for e, v in zip(episodes, values, strict=True):
-        if not math.isnan(v) and v >= level - 1e-12:
-            return int(e)
-    return None
-
-
-def _auc(episodes: list[float], values: list[float]) -> float:
-    """Area under the acceptance curve, normalised by the episode span (1 = always 1)."""
-    pts = [(e, v) for e, v in zip(episodes, values, strict=True) if not math.isnan(v)]
-    if len(pts) < 2:
-        return pts[0][1] if pts else float("nan")
-    area = sum((e2 - e1) * (v1 + v2) / 2 for (e1, v1), (e2, v2) in itertools.pairwise(pts))
-    return area / (pts[-1][0] - pts[0][0])
-
-
 @dataclass
 class MethodSummary:
     task: str
@@ -242,8 +221,7 @@ def _summarise(task: str, method: str, configuration: str, runs: list[Run]) -> M
     p_star = float(runs[0].summary["p_star"])
     reach = {
         lvl: [
-            _first_reach(r.curve["episode"], r.curve["exact_acceptance"], lvl * p_star)
-            for r in runs
+            first_reach(r.curve["episode"], r.curve["exact_acceptance"], lvl * p_star) for r in runs
         ]
         for lvl in THRESHOLDS
     }
@@ -261,7 +239,7 @@ def _summarise(task: str, method: str, configuration: str, runs: list[Run]) -> M
         final_exact=[r.curve["exact_acceptance"][-1] for r in runs],
         final_successes=int(sum(r.curve["successes"][-1] for r in runs)),
         final_rollouts=int(sum(r.curve["rollouts"][-1] for r in runs)),
-        auc=[_auc(r.curve["episode"], r.curve["exact_acceptance"]) for r in runs],
+        auc=[auc(r.curve["episode"], r.curve["exact_acceptance"]) for r in runs],
         wall_seconds=sum(
             float(r.summary.get("wall_seconds", r.summary["train_seconds"])) for r in runs
         ),
@@ -311,113 +289,4 @@ def pooled(runs: list[Run]) -> dict[str, list[float]]:
         out["exact_mean"].append(statistics.fmean(exact))
         out["exact_min"].append(min(exact))
         out["exact_max"].append(max(exact))
-    return out
-
-
-def write_tables(
-    report: Report, out_dir: str | Path, document: dict[str, Any] | None = None
-) -> list[Path]:
-    """``curves.csv`` (every run's curve), ``pooled.csv`` (per task, method, configuration
-    and checkpoint) and ``summary.json`` (``document``, by default the groups without the
-    seed-level statistics).  The configuration is the last column of both CSV files."""
-    d = Path(out_dir)
-    parts = [",".join(("task", "method", "seed", *CURVE_COLUMNS, "configuration")) + "\n"]
-    for r in report.runs:
-        lead = f"{_cell(r.task)},{_cell(r.method)},{r.seed},"
-        parts.append(_rows(lead, [r.curve[c] for c in CURVE_COLUMNS], "," + _cell(r.configuration)))
-    atomic_write_text(d / "curves.csv", "".join(parts))
-    cols = POOLED_COLUMNS
-    parts = [",".join(("task", "method", *cols, "configuration")) + "\n"]
-    for s in report.summaries:
-        p = pooled(report.group(s.task, s.method, s.configuration))
-        lead = f"{_cell(s.task)},{_cell(s.method)},"
-        parts.append(_rows(lead, [p[c] for c in cols], "," + _cell(s.configuration)))
-    atomic_write_text(d / "pooled.csv", "".join(parts))
-    if document is None:
-        document = {"format": SUMMARY_FORMAT, "groups": [s.to_dict() for s in report.summaries]}
-    atomic_write_text(d / "summary.json", json.dumps(document, indent=2) + "\n")
-    return [d / "curves.csv", d / "pooled.csv", d / "summary.json"]
-
-
-def _num(v: float) -> str:
-    return str(int(v)) if float(v).is_integer() else repr(float(v))
-
-
-def _column(values: list[float]) -> list[str]:
-    """:func:`_num` of every value, a whole column at a time: integral values as integers
-    (all at once when the column is integral), the others by ``repr`` (C)."""
-    a = np.asarray(values, dtype=np.float64)
-    with np.errstate(invalid="ignore"):
-        integral = np.isfinite(a) & (a == np.floor(a))
-    if integral.all() and (np.abs(a) < 2.0**62).all():
-        return list(map(str, a.astype(np.int64).tolist()))
-    out = list(map(repr, a.tolist()))
-    for i in np.flatnonzero(integral).tolist():
-        out[i] = str(int(a[i]))
-    return out
-
-
-def _rows(lead: str, columns: list[list[float]], tail: str) -> str:
-    """CSV lines ``lead`` + the columns' cells (:func:`_num`) + ``tail``, one per index."""
-    cells = [_column(c) for c in columns]
-    body = "\n".join(lead + ",".join(row) + tail for row in zip(*cells, strict=True))
-    return body + "\n" if body else ""
-
-
-def _cell(text: str) -> str:
-    """A CSV cell as the csv module writes it (quoted when it must be)."""
-    buf = io.StringIO()
-    csv.writer(buf, lineterminator="").writerow((text,))
-    return buf.getvalue()
-
-
-def summary_markdown(report: Report, wall_seconds: float | None = None, images: bool = True) -> str:
-    """``summary.md`` without the seed-level statistics (:mod:`.results` writes the full
-    one when scipy is installed)."""
-    lines = ["# Experiment summary", ""]
-    if wall_seconds is not None:
-        lines.append(f"Sweep wall time: {wall_seconds:.1f} s.")
-        lines.append("")
-    lines.append(
-        "Episodes until the exact acceptance probability of the greedy policy first reaches "
-        '0.9 p* and 0.99 p*: median over seeds (min-max); "never" when at most half of the '
-        "seeds get there. Final: exact acceptance (mean over seeds) and the pooled sampled "
-        "estimate with its Wilson 95% interval. AUC: area under the exact curve, normalised."
-    )
-    for task in report.tasks:
-        rows = [s for s in report.summaries if s.task == task]
-        lines += ["", f"## {task}", "", f"p* = {rows[0].p_star:.6f}", ""]
-        if images:
-            lines += [f"![{task}]({task}.png)", ""]
-        lines.append(
-            "| configuration | method | seeds | to 0.9 p* | to 0.99 p* | final exact "
-            "| final sampled (95% CI) | AUC | wall s | steps/s |"
-        )
-        lines.append("|---|---|---|---|---|---|---|---|---|---|")
-        for s in rows:
-            lo, hi = wilson(s.final_successes, s.final_rollouts)
-            lines.append(
-                f"| {s.configuration} | {s.method} | {len(s.seeds)} | "
-                f"{s.reach_text(0.9)} | {s.reach_text(0.99)} | "
-                f"{statistics.fmean(s.final_exact):.3f} | "
-                f"{s.final_successes / max(s.final_rollouts, 1):.3f} [{lo:.3f}, {hi:.3f}] | "
-                f"{statistics.fmean(s.auc):.3f} | {s.wall_seconds:.1f} | "
-                f"{s.steps_per_second:,.0f} |"
-            )
-        lines += tau_lines(rows)
-    return "\n".join(lines) + "\n"
-
-
-def tau_lines(rows: list[MethodSummary], configurations: bool = False) -> list[str]:
-    """The tau-MDP's state counts under a task's table (per configuration, if asked)."""
-    out: list[str] = []
-    for s in rows:
-        if s.extra.get("reachable_states") is not None:
-            where = f" ({s.configuration})" if configurations else ""
-            out += [
-                "",
-                f"tau-MDP{where}: tau = {s.extra.get('tau')}, reachable states "
-                f"{s.extra['reachable_states']:,}, "
-                f"visited {s.extra.get('visited_states', 0):,}.",
-            ]
     return out

@@ -21,6 +21,7 @@ from typing import Any
 from ...errors import ClaimsError, Diagnostic, SourceFile, Span
 from ...support.inputs import read_input
 from ...support.tomls import loads as toml_loads
+from .metrics import METRICS, THRESHOLDS
 
 __all__ = ["KINDS", "Claim", "bundled_claims", "load_claims", "parse_claims"]
 
@@ -34,8 +35,6 @@ KINDS: dict[str, tuple[bool, frozenset[str]]] = {
     "less_stable": (True, frozenset()),
     "sooner_in": (False, frozenset({"level", "configuration", "baseline"})),
 }
-_METRICS = ("final", "auc", "episodes_to_0.9", "episodes_to_0.99")
-_LEVELS = (0.9, 0.99)  # report.THRESHOLDS
 _DEFAULTS: dict[str, Any] = {
     "level": 0.99,
     "metric": "final",
@@ -207,8 +206,8 @@ def _claim(
     if pair and table.get("a") is not None and table.get("a") == table.get("b"):
         bad("R005", "b", "a claim compares two different methods", None)
     values = {k: table.get(k, v) for k, v in _DEFAULTS.items()}
-    if values["metric"] not in _METRICS:
-        hint = "one of " + ", ".join(_METRICS)
+    if values["metric"] not in METRICS:
+        hint = "one of " + ", ".join(METRICS)
         bad("R005", "metric", f"unknown metric {values['metric']!r}", hint)
     for key in ("level", "margin", "below", "at_least"):
         v = values[key]
@@ -218,9 +217,11 @@ def _claim(
             bad("R005", key, f"{key!r} must lie in (0, 1], got {v}", None)
     if kind == "sooner_in" and table.get("configuration") == table.get("baseline"):
         bad("R005", "baseline", "a claim compares two different configurations", None)
-    if kind in ("sooner", "sooner_in") and values["level"] not in _LEVELS:
-        hint = "the report measures the episodes to " + " and ".join(f"{x:g}·p*" for x in _LEVELS)
-        bad("R005", "level", f"'level' must be one of {list(_LEVELS)}", hint)
+    if kind in ("sooner", "sooner_in") and values["level"] not in THRESHOLDS:
+        hint = "the report measures the episodes to " + " and ".join(
+            f"{x:g}·p*" for x in THRESHOLDS
+        )
+        bad("R005", "level", f"'level' must be one of {list(THRESHOLDS)}", hint)
     if problems:
         return None
     return Claim(

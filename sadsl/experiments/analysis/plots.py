@@ -3,7 +3,7 @@
 Per task, one panel per configuration (stacked):
 
 * ``plot_task``: the exact acceptance probability of the greedy policy, mean over seeds,
-  with the seed-level 95% bootstrap band (:func:`.stats.mean_band`);
+  with the seed-level 95% bootstrap band (:func:`.statistics.mean_band`);
 * ``plot_sampled``: the paper's estimate (greedy rollouts pooled over seeds) with its
   Wilson 95% band, labelled as what it is: rollout noise only;
 * ``plot_profile``: the performance profile of the final exact acceptance (the fraction

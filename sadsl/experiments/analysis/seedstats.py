@@ -1,10 +1,11 @@
 """The sweep's seed-level statistics: per (task, method, configuration) and per pair of
-methods of one task and configuration, each with its interval (:mod:`.stats`).
+methods of one task and configuration, each with its interval (:mod:`.statistics`).
 
-The per-seed values are read from the run records of a :class:`~.report.Report`: the
-final exact acceptance, the normalised area under the exact curve and the episodes to
-0.9 p* and 0.99 p*.  Every interval's resampling is seeded from its own key (task,
-method(s), configuration, statistic), so adding runs of another group changes nothing.
+The per-seed values of the metrics (:mod:`.metrics`) are read from the run records of a
+:class:`~.aggregate.Report`: the final exact acceptance, the normalised area under the
+exact curve and the episodes to 0.9 p* and 0.99 p*.  Every interval's resampling is
+seeded from its own key (task, method(s), configuration, statistic), so adding runs of
+another group changes nothing.
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from . import statistics as stats
-from .aggregate import THRESHOLDS, MethodSummary, Report
+from .aggregate import MethodSummary, Report
+from .metrics import METRICS, THRESHOLDS
 
 __all__ = [
-    "METRICS",
     "Analysis",
     "GroupStats",
     "PairStats",
@@ -27,14 +28,6 @@ __all__ = [
     "metric_values",
     "oriented",
 ]
-
-#: The per-seed metrics a comparison can use; True when higher is better.
-METRICS: dict[str, bool] = {
-    "final": True,  # final exact acceptance
-    "auc": True,  # normalised area under the exact curve
-    "episodes_to_0.9": False,  # episodes to 0.9 p* (never = +inf)
-    "episodes_to_0.99": False,  # episodes to 0.99 p* (never = +inf)
-}
 
 
 def metric_values(summary: MethodSummary, metric: str) -> list[float]:
