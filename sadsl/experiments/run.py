@@ -155,8 +155,9 @@ def train(
     n_episodes, seed = _checked(task, method, seed, episodes, engine)
     m = get_method(method)
     product = product if product is not None else build_product(task)
-    cfg = task.train  # with time_in_state resolved for this product: the protocol of the run
-    resolved = dataclasses.replace(cfg, time_in_state=product.time_in_state(cfg.time_in_state))
+    cfg = task.train
+    tis = product.time_in_state(cfg.time_in_state)  # "auto" resolved for this product
+    resolved = dataclasses.replace(cfg, time_in_state=tis)  # the protocol of the run
     tables = 1 + (cfg.learner == "double") + (cfg.learning_rate.kind == "visits")
     check_run_memory(
         task.name,
@@ -164,7 +165,7 @@ def train(
             product.n_states,
             product.n_actions,
             product.horizon,
-            resolved.time_in_state,
+            tis,
             n_episodes,
             cfg.eval_rollouts,
             tables,
