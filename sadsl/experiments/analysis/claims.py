@@ -86,18 +86,10 @@ class Claim:
                 return f"{self.a} varies more over seeds than {self.b} (final)"
 
     def to_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {
-            "task": self.task,
-            "text": self.text,
-            "source": self.source,
-            "kind": self.kind,
-            "a": self.a,
-        }
-        if self.b is not None:
-            out["b"] = self.b
-        for key in sorted(KINDS[self.kind][1]):
-            out[key] = getattr(self, key)
-        return out
+        """The claim's keys as a claims file writes them: the common ones, ``b`` when it
+        names a second method, then its kind's own keys (sorted)."""
+        keys = ["task", "text", "source", "kind", "a", *(["b"] if self.b is not None else [])]
+        return {key: getattr(self, key) for key in [*keys, *sorted(KINDS[self.kind][1])]}
 
 
 class _Where:

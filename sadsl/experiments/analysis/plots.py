@@ -16,11 +16,12 @@ API only (no pyplot state); output is byte-stable.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 from ...render.figures import save_figure
 from ...rl.methods import methods
-from .aggregate import Report, pooled
+from .aggregate import MethodSummary, Report, pooled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -94,8 +95,19 @@ def _finish(
     fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=7, frameon=False)
 
 
-def _rows(report: Report, task: str, config: str) -> list[Any]:
-    return [s for s in report.summaries if (s.task, s.configuration) == (task, config)]
+def _groups(
+    report: Report, task: str, panels: list[tuple[str, Axes]]
+) -> Iterator[tuple[Axes, MethodSummary, str, Any]]:
+    """Each group of ``task`` with the panel of its configuration, its colour and style."""
+    for config, ax in panels:
+        for s in report.summaries:
+            if (s.task, s.configuration) == (task, config):
+                yield ax, s, *_style(s.method)
+
+
+def _p_star(report: Report, task: str) -> float:
+    """The task's p* (that of its last group; 1 when it has none)."""
+    return next((s.p_star for s in reversed(report.summaries) if s.task == task), 1.0)
 
 
 def plot_task(report: Report, task: str) -> Figure:
@@ -105,21 +117,17 @@ def plot_task(report: Report, task: str) -> Figure:
     from .statistics import generator, mean_band
 
     fig, panels = _panels(report, task)
-    p_star = 1.0
-    for config, ax in panels:
-        for s in _rows(report, task, config):
-            p_star = s.p_star
-            runs = report.group(task, s.method, config)
-            n = min(len(r.curve["episode"]) for r in runs)
-            exact = np.asarray([r.curve["exact_acceptance"][:n] for r in runs])
-            episodes = np.asarray(runs[0].curve["episode"][:n])
-            idx = np.unique(np.linspace(0, n - 1, min(n, _BAND_POINTS)).round().astype(int))
-            lo, hi = mean_band(exact[:, idx], generator(task, s.method, config, "curve band"))
-            color, ls = _style(s.method)
-            ax.plot(
-                episodes, exact.mean(axis=0), color=color, ls=ls, lw=1.1, label=_label(s.method)
-            )
-            ax.fill_between(episodes[idx], lo, hi, color=color, alpha=0.18, lw=0)
+    for ax, s, color, ls in _groups(report, task, panels):
+        runs = report.group(task, s.method, s.configuration)
+        n = min(len(r.curve["episode"]) for r in runs)
+        exact = np.asarray([r.curve["exact_acceptance"][:n] for r in runs])
+        episodes = np.asarray(runs[0].curve["episode"][:n])
+        idx = np.unique(np.linspace(0, n - 1, min(n, _BAND_POINTS)).round().astype(int))
+        rng = generator(task, s.method, s.configuration, "curve band")
+        lo, hi = mean_band(exact[:, idx], rng)
+        ax.plot(episodes, exact.mean(axis=0), color=color, ls=ls, lw=1.1, label=_label(s.method))
+        ax.fill_between(episodes[idx], lo, hi, color=color, alpha=0.18, lw=0)
+    p_star = _p_star(report, task)
     _finish(fig, panels, task, p_star, "exact acceptance", "band: 95% CI over seeds")
     return fig
 
@@ -127,16 +135,11 @@ def plot_task(report: Report, task: str) -> Figure:
 def plot_sampled(report: Report, task: str) -> Figure:
     """The paper's sampled estimate with its Wilson band (rollout noise only)."""
     fig, panels = _panels(report, task)
-    p_star = 1.0
-    for config, ax in panels:
-        for s in _rows(report, task, config):
-            p_star = s.p_star
-            p = pooled(report.group(task, s.method, config))
-            color, ls = _style(s.method)
-            ax.plot(p["episode"], p["sampled"], color=color, ls=ls, lw=1.0, label=_label(s.method))
-            ax.fill_between(
-                p["episode"], p["wilson_lo"], p["wilson_hi"], color=color, alpha=0.18, lw=0
-            )
+    for ax, s, color, ls in _groups(report, task, panels):
+        p = pooled(report.group(task, s.method, s.configuration))
+        ax.plot(p["episode"], p["sampled"], color=color, ls=ls, lw=1.0, label=_label(s.method))
+        ax.fill_between(p["episode"], p["wilson_lo"], p["wilson_hi"], color=color, alpha=0.18, lw=0)
+    p_star = _p_star(report, task)
     _finish(fig, panels, task, p_star, "sampled estimate", "band: Wilson 95%, rollout noise")
     return fig
 
@@ -150,23 +153,21 @@ def plot_profile(report: Report, task: str) -> Figure:
 
     fig, panels = _panels(report, task)
     taus = np.linspace(0.0, 1.0, 201)
-    for config, ax in panels:
-        for s in _rows(report, task, config):
-            scores = np.asarray(s.final_exact) / s.p_star
-            above = (scores[:, None] > taus[None, :] - 1e-12).astype(float)
-            above[:, -1] = scores >= 1.0 - 1e-9  # tau = 1: the seeds that attain p*
-            lo, hi = mean_band(above, generator(task, s.method, config, "profile band"))
-            color, ls = _style(s.method)
-            ax.step(
-                taus,
-                above.mean(axis=0),
-                where="post",
-                color=color,
-                ls=ls,
-                lw=1.1,
-                label=_label(s.method),
-            )
-            ax.fill_between(taus, lo, hi, step="post", color=color, alpha=0.15, lw=0)
+    for ax, s, color, ls in _groups(report, task, panels):
+        scores = np.asarray(s.final_exact) / s.p_star
+        above = (scores[:, None] > taus[None, :] - 1e-12).astype(float)
+        above[:, -1] = scores >= 1.0 - 1e-9  # tau = 1: the seeds that attain p*
+        lo, hi = mean_band(above, generator(task, s.method, s.configuration, "profile band"))
+        ax.step(
+            taus,
+            above.mean(axis=0),
+            where="post",
+            color=color,
+            ls=ls,
+            lw=1.1,
+            label=_label(s.method),
+        )
+        ax.fill_between(taus, lo, hi, step="post", color=color, alpha=0.15, lw=0)
     _finish(
         fig,
         panels,

@@ -61,13 +61,26 @@ def _fmt(e: stats.Estimate) -> str:
     return f"{e.value:.3f} [{e.lo:.3f}, {e.hi:.3f}]"
 
 
-def _side(lo: float, hi: float, threshold: float) -> str:
-    """holds above the threshold, fails below it (nan bounds: inconclusive)."""
-    if lo > threshold:
+def _side(e: stats.Estimate, threshold: float) -> str:
+    """holds when the interval lies above the threshold, fails when it lies below it
+    (nan bounds: inconclusive)."""
+    if e.lo > threshold:
         return "holds"
-    if hi < threshold:
+    if e.hi < threshold:
         return "fails"
     return "inconclusive"
+
+
+def _sided(
+    claim: Claim,
+    config: str,
+    e: stats.Estimate,
+    threshold: float,
+    evidence: str,
+    statistics: dict[str, Any],
+) -> Verdict:
+    """The verdict of a claim decided by the side of ``threshold`` the interval lies on."""
+    return Verdict(claim, config, _side(e, threshold), evidence, statistics)
 
 
 def _improvement(
@@ -91,11 +104,13 @@ def _across(analysis: Analysis, claim: Claim) -> Verdict:
     metric = f"episodes_to_{claim.level:g}"
     rng = stats.generator(task, config, base, claim.a, metric, "claim-across")
     e = stats.probability_of_improvement(oriented(sa, metric), oriented(sb, metric), rng)
-    return Verdict(
+    evidence = f"P({config} sooner than {base}) = {_fmt(e)}"
+    return _sided(
         claim,
         config,
-        _side(e.lo, e.hi, 0.5),
-        f"P({config} sooner than {base}) = {_fmt(e)}",
+        e,
+        0.5,
+        evidence,
         {"metric": metric, "probability_of_improvement": e.to_dict()},
     )
 
@@ -112,12 +127,9 @@ def _decide(analysis: Analysis, claim: Claim, config: str) -> Verdict:
         case "beats":
             assert claim.b is not None
             e = _improvement(analysis, claim, config, claim.a, claim.b, claim.metric)
-            return Verdict(
-                claim,
-                config,
-                _side(e.lo, e.hi, 0.5),
-                f"P({claim.a} > {claim.b}) = {_fmt(e)}",
-                {"probability_of_improvement": e.to_dict()},
+            evidence = f"P({claim.a} > {claim.b}) = {_fmt(e)}"
+            return _sided(
+                claim, config, e, 0.5, evidence, {"probability_of_improvement": e.to_dict()}
             )
         case "sooner":
             metric = f"episodes_to_{claim.level:g}"
@@ -125,7 +137,7 @@ def _decide(analysis: Analysis, claim: Claim, config: str) -> Verdict:
             if not others:
                 return Verdict(claim, config, "not run", "no other method")
             found = {m: _improvement(analysis, claim, config, claim.a, m, metric) for m in others}
-            sides = [_side(e.lo, e.hi, 0.5) for e in found.values()]
+            sides = [_side(e, 0.5) for e in found.values()]
             verdict = (
                 "holds"
                 if all(s == "holds" for s in sides)
@@ -184,13 +196,8 @@ def _decide(analysis: Analysis, claim: Claim, config: str) -> Verdict:
             x, y, paired = aligned(sa.summary, sb.summary)
             rng = stats.generator(task, config, claim.a, claim.b, "claim-std")
             d = stats.difference(x, y, rng, of="std", paired=paired)
-            return Verdict(
-                claim,
-                config,
-                _side(d.lo, d.hi, 0.0),
-                f"std({claim.a}) - std({claim.b}) = {_fmt(d)}",
-                {"std_difference": d.to_dict()},
-            )
+            evidence = f"std({claim.a}) - std({claim.b}) = {_fmt(d)}"
+            return _sided(claim, config, d, 0.0, evidence, {"std_difference": d.to_dict()})
 
 
 def evaluate_claims(claims: tuple[Claim, ...], analysis: Analysis) -> list[Verdict]:
