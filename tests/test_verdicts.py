@@ -21,6 +21,7 @@ from sadsl.experiments.analysis.aggregate import build_report
 from sadsl.experiments.analysis.claims import Claim, bundled_claims, parse_claims
 from sadsl.experiments.analysis.results import write_results
 from sadsl.experiments.analysis.seedstats import analyse
+from sadsl.experiments.analysis.summary import summary_document, summary_markdown
 from sadsl.experiments.analysis.verdicts import evaluate_claims
 from sadsl.experiments.run import RunRecord, write_run
 
@@ -286,6 +287,43 @@ def test_without_scipy_the_report_is_written_without_intervals(
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert "statistics" not in doc["groups"][0]
     assert "| exact | symbolic | 2 |" in (tmp_path / "summary.md").read_text()
+
+
+def test_one_writer_renders_summary_md_with_and_without_the_seed_level_statistics(
+    tmp_path: Path,
+) -> None:
+    """Both forms of summary.md come from one writer, block by block; the form without
+    statistics is pinned to the bytes the report wrote before the writers were merged."""
+    _write(tmp_path, "toy", "symbolic", [0.9, 0.95], reach_at=[31, None])
+    _write(tmp_path, "toy", "sparse", [0.1, 0.2])
+    report = build_report(tmp_path)
+    plain = summary_markdown(report, wall_seconds=3.25, images=False)
+    assert plain == (
+        "# Experiment summary\n\nSweep wall time: 3.2 s.\n\nEpisodes until the exact "
+        "acceptance probability of the greedy policy first reaches 0.9 p* and 0.99 p*: median "
+        'over seeds (min-max); "never" when at most half of the seeds get there. Final: exact '
+        "acceptance (mean over seeds) and the pooled sampled estimate with its Wilson 95% "
+        "interval. AUC: area under the exact curve, normalised.\n\n## toy\n\np* = 1.000000"
+        "\n\n| configuration | method | seeds | to 0.9 p* | to 0.99 p* | final exact | final "
+        "sampled (95% CI) | AUC | wall s | steps/s |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "| exact | symbolic | 2 | 66 (31-101) | never | 0.925 | 0.915 [0.868, 0.946] | 0.361 "
+        "| 0.0 | 100,000 |\n| exact | sparse | 2 | never | never | 0.150 | 0.155 [0.111, 0.212] "
+        "| 0.007 | 0.0 | 100,000 |\n"
+    )
+    analysis = analyse(report)
+    verdicts = evaluate_claims((_claim("beats", "symbolic", "sparse"),), analysis)
+    full = summary_markdown(report, analysis, verdicts, 3.25, images=True)
+    head, _, tasks = full.partition("\n\n## toy\n\n")
+    assert head.startswith("# Experiment summary\n\nSweep wall time: 3.2 s.\n\nEvery statistic")
+    assert "\n\n## The paper's claims\n\n" in head
+    assert "| toy | “symbolic beats sparse” (paper.tex:1) | symbolic beats sparse (final) " in head
+    blocks = tasks.split("\n\n")
+    assert blocks[:2] == ["p* = 1.000000", "![toy](toy.png) ![toy profile](toy_profile.png)"]
+    assert blocks[2].startswith("| configuration | method | seeds | final exact | IQM |")
+    assert blocks[3].startswith("| configuration | X vs Y |") and len(blocks) == 4
+    assert full.endswith(" |\n")
+    assert set(summary_document(report)) == {"format", "groups"}
+    assert summary_document(report, analysis, verdicts)["claims"][0]["verdict"] == "holds"
 
 
 def test_sooner_in_compares_one_method_across_configurations(tmp_path: Path) -> None:
