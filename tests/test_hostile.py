@@ -397,7 +397,7 @@ def test_a_sweep_plan_with_a_path_for_a_name_is_damaged(
     }
     run_[field] = value
     plan = {"format": "sadsl-sweep/2", "runs": [run_], "tasks": {}, "sadsl": "0"}
-    from sadsl.experiments import plan as plans
+    from sadsl.experiments.sweep import plan as plans
 
     plan["format"] = plans.PLAN_FORMAT
     (tmp_path / "sweep.json").write_text(json.dumps(plan))

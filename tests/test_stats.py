@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("scipy")
 
-from sadsl.experiments import stats
+from sadsl.experiments.analysis import statistics as stats
 
 
 def _exact_bootstrap(samples: list[list[float]], statistic: object) -> np.ndarray:
