@@ -35,7 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..experiments.bench import bench, format_bench
+    from ..experiments.bench.suite import bench, format_bench
 
     result = bench(
         args.task,

@@ -1,6 +1,6 @@
 """The paper's claims as data: a TOML file of comparisons, read and validated with positions.
 
-The bundled file (``sadsl/experiments/claims.toml``) states each of the paper's claims
+The bundled file (``sadsl/experiments/analysis/claims.toml``) states each of the paper's claims
 about its experiments as one comparison of methods (see that file's header for the
 kinds); :mod:`.verdicts` decides each from the seed-level statistics.  Every problem of
 a claims file is reported at once, at its line, as a :class:`~sadsl.errors.ClaimsError`
@@ -18,9 +18,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import ClaimsError, Diagnostic, SourceFile, Span
-from ..support.inputs import read_input
-from ..support.tomls import loads as toml_loads
+from ...errors import ClaimsError, Diagnostic, SourceFile, Span
+from ...support.inputs import read_input
+from ...support.tomls import loads as toml_loads
+from .metrics import METRICS, THRESHOLDS
 
 __all__ = ["KINDS", "Claim", "bundled_claims", "load_claims", "parse_claims"]
 
@@ -34,8 +35,6 @@ KINDS: dict[str, tuple[bool, frozenset[str]]] = {
     "less_stable": (True, frozenset()),
     "sooner_in": (False, frozenset({"level", "configuration", "baseline"})),
 }
-_METRICS = ("final", "auc", "episodes_to_0.9", "episodes_to_0.99")
-_LEVELS = (0.9, 0.99)  # report.THRESHOLDS
 _DEFAULTS: dict[str, Any] = {
     "level": 0.99,
     "metric": "final",
@@ -87,18 +86,10 @@ class Claim:
                 return f"{self.a} varies more over seeds than {self.b} (final)"
 
     def to_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {
-            "task": self.task,
-            "text": self.text,
-            "source": self.source,
-            "kind": self.kind,
-            "a": self.a,
-        }
-        if self.b is not None:
-            out["b"] = self.b
-        for key in sorted(KINDS[self.kind][1]):
-            out[key] = getattr(self, key)
-        return out
+        """The claim's keys as a claims file writes them: the common ones, ``b`` when it
+        names a second method, then its kind's own keys (sorted)."""
+        keys = ["task", "text", "source", "kind", "a", *(["b"] if self.b is not None else [])]
+        return {key: getattr(self, key) for key in [*keys, *sorted(KINDS[self.kind][1])]}
 
 
 class _Where:
@@ -207,8 +198,8 @@ def _claim(
     if pair and table.get("a") is not None and table.get("a") == table.get("b"):
         bad("R005", "b", "a claim compares two different methods", None)
     values = {k: table.get(k, v) for k, v in _DEFAULTS.items()}
-    if values["metric"] not in _METRICS:
-        hint = "one of " + ", ".join(_METRICS)
+    if values["metric"] not in METRICS:
+        hint = "one of " + ", ".join(METRICS)
         bad("R005", "metric", f"unknown metric {values['metric']!r}", hint)
     for key in ("level", "margin", "below", "at_least"):
         v = values[key]
@@ -218,9 +209,11 @@ def _claim(
             bad("R005", key, f"{key!r} must lie in (0, 1], got {v}", None)
     if kind == "sooner_in" and table.get("configuration") == table.get("baseline"):
         bad("R005", "baseline", "a claim compares two different configurations", None)
-    if kind in ("sooner", "sooner_in") and values["level"] not in _LEVELS:
-        hint = "the report measures the episodes to " + " and ".join(f"{x:g}·p*" for x in _LEVELS)
-        bad("R005", "level", f"'level' must be one of {list(_LEVELS)}", hint)
+    if kind in ("sooner", "sooner_in") and values["level"] not in THRESHOLDS:
+        hint = "the report measures the episodes to " + " and ".join(
+            f"{x:g}·p*" for x in THRESHOLDS
+        )
+        bad("R005", "level", f"'level' must be one of {list(THRESHOLDS)}", hint)
     if problems:
         return None
     return Claim(
@@ -255,8 +248,8 @@ def load_claims(path: str | Path, *, methods: frozenset[str] | None = None) -> t
 
 
 def bundled_claims() -> tuple[Claim, ...]:
-    """The paper's claims shipped with sadsl (``sadsl/experiments/claims.toml``)."""
-    from ..rl.methods import method_names
+    """The paper's claims shipped with sadsl (``sadsl/experiments/analysis/claims.toml``)."""
+    from ...rl.methods import method_names
 
     text = resources.files(__package__).joinpath("claims.toml").read_text(encoding="utf-8")
     return parse_claims(text, "claims.toml", methods=frozenset(method_names()))
