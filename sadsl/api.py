@@ -90,10 +90,11 @@ def load_task(task: str | Path, overrides: Mapping[str, Any] | Iterable[Override
     (validated as if they were in the file).  Raises :class:`~sadsl.errors.TaskError`
     listing every problem, positioned in the file (or at the override).
     """
+    from .rl.methods import methods
     from .rl.tasks import find_task, read_task
 
     path = check_path(arg("sadsl.load_task", "task"), task)
-    return read_task(find_task(path), load, _overrides(overrides))
+    return read_task(find_task(path), load, _overrides(overrides), methods=methods())
 
 
 def _overrides(given: object) -> tuple[Override, ...]:
@@ -120,6 +121,7 @@ def _overrides(given: object) -> tuple[Override, ...]:
 
 def parse_task(text: str, filename: str = "<task>", *, base: str | Path | None = None) -> Task:
     """Validate task-file text; the spec path is relative to ``base``."""
+    from .rl.methods import methods
     from .rl.tasks import parse_task as _parse_task
 
     check_instance(arg("sadsl.parse_task", "text"), text, str, "a str")
@@ -127,8 +129,9 @@ def parse_task(text: str, filename: str = "<task>", *, base: str | Path | None =
     if base is not None:
         check_path(arg("sadsl.parse_task", "base"), base)
     return _parse_task(
-        text, filename, base=Path(base) if base is not None else None, load_spec=load
-    )
+        text, filename, base=Path(base) if base is not None else None, load_spec=load,
+        methods=methods(),
+    )  # fmt: skip
 
 
 def make_task(

@@ -19,6 +19,7 @@ from sadsl.errors import TaskError
 from sadsl.experiments.run import train
 from sadsl.rl import build_product
 from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
+from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 from sadsl.rl.tasks import EpsilonSchedule, LearningRate, TrainConfig
 
@@ -46,7 +47,7 @@ def test_bundled_tasks_have_the_three_configurations(name: str) -> None:
         "every_step", "authors", 1.0,
     )  # fmt: skip
     assert authors.epsilon == EpsilonSchedule(1.0, 0.05, 0.5, first_step=0.0)
-    assert authors.eval_rollouts == 10 and authors.kappa == 0.5
+    assert authors.eval_rollouts == 10 and dict(authors.constants)["kappa"] == 0.5
     # the authors' learning rates per map (SEMANTICS.md 7.3, P13)
     if name in ("reach", "recurrence"):
         assert authors.learning_rate == LearningRate("inverse", 1.0, 0.01, 0.8, offset=1)
@@ -118,7 +119,7 @@ def test_one_authors_episode_by_hand(engine: str) -> None:
     task = _corridor(AUTHORS)
     product = build_product(task)
     cfg = task.train
-    k = kernel_inputs(product, reward_tables(product, "symbolic", cfg), cfg, 1)
+    k = kernel_inputs(product, reward_tables(product, get_method("symbolic"), cfg), cfg, 1)
     learner = make_engine(engine, k, 1.0)
     rand = np.zeros((1, 4, 3))
     rand[0, :, 0] = 0.99  # never explore after the first step (epsilon < 0.99 there) ...
@@ -145,7 +146,9 @@ def test_one_authors_episode_by_hand(engine: str) -> None:
 def test_the_authors_first_step_is_greedy_and_ties_go_to_the_lowest_action() -> None:
     task = _corridor(dataclasses.replace(AUTHORS, epsilon=EpsilonSchedule(1.0, 0.05, 0.5)))
     product = build_product(task)
-    k = kernel_inputs(product, reward_tables(product, "symbolic", task.train), task.train, 1)
+    k = kernel_inputs(
+        product, reward_tables(product, get_method("symbolic"), task.train), task.train, 1
+    )
     learner = make_engine("python", k, 1.0)
     rand = np.zeros((1, 4, 3))
     rand[0, :, 0] = 0.99
@@ -162,7 +165,9 @@ def _one_episode(
 ) -> Any:
     task = _corridor(cfg)
     product = build_product(task)
-    k = kernel_inputs(product, reward_tables(product, "symbolic", cfg), cfg, budget or len(rand))
+    k = kernel_inputs(
+        product, reward_tables(product, get_method("symbolic"), cfg), cfg, budget or len(rand)
+    )
     learner = make_engine(engine, k, float(cfg.q_init))  # type: ignore[arg-type]
     learner.train(rand, 0)
     return learner.q_table(), product
@@ -221,7 +226,9 @@ def test_partial_ties_go_to_the_lowest_action_in_training_and_evaluation() -> No
         cfg = dataclasses.replace(AUTHORS, ties=ties)
         task = sadsl.make_task(spec, mdp, 4, train=cfg)
         product = build_product(task)
-        learner = QLearner(product, reward_tables(product, "symbolic", cfg), cfg, 1, "python")
+        learner = QLearner(
+            product, reward_tables(product, get_method("symbolic"), cfg), cfg, 1, "python"
+        )
         rand = np.zeros((1, 4, 3))
         rand[0, :, 0] = 0.99
         rand[0, :, 1] = 0.9  # the last of the tied actions, when ties are random
@@ -266,7 +273,7 @@ def test_the_authors_potential_is_d_max_in_the_sinks() -> None:
     Phi(s, c_k) = vpd(s, A) as in the paper; the D4.2 'authors' rewards follow."""
     task = load_task(SPECS / "reach.toml").configured("authors")
     product = build_product(task)
-    tables = reward_tables(product, "symbolic", task.train)
+    tables = reward_tables(product, get_method("symbolic"), task.train)
     n = product.n_env_states
     pot = tables.potential.reshape(-1, n)
     assert (pot[product.accepting] == 12).all() and (pot[product.rejecting] == 12).all()

@@ -17,6 +17,7 @@ from sadsl.experiments.run import train
 from sadsl.rl import build_product
 from sadsl.rl.learners.counterfactual import make_cf_engine
 from sadsl.rl.learners.qlearning import kernel_inputs
+from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
 SPECS = Path(__file__).resolve().parents[1] / "specs"
@@ -81,7 +82,7 @@ def one_episode(task: Any, engine: str) -> tuple[np.ndarray, int, int]:
     """One episode of action N (x + 1) twice: x = 0 (q0) -> 1 (A: q1) -> 2 (B: accepted)."""
     product = build_product(task)
     cfg = dataclasses.replace(task.train, time_in_state=task.train.time_in_state is True)
-    k = kernel_inputs(product, reward_tables(product, "symbolic", cfg), cfg, 1)
+    k = kernel_inputs(product, reward_tables(product, get_method("symbolic"), cfg), cfg, 1)
     assert np.array_equal(product.phi, PHI)  # the potentials the targets below use
     eng = make_cf_engine(engine, k, Q0, product)
     rand = np.zeros((1, 2, 3))
@@ -170,7 +171,7 @@ def test_the_fixed_point_is_the_bellman_optimum(tmp_path: Path, engine: str) -> 
     task = tiny(tmp_path, learning_rate=1.0, epsilon=1.0, horizon=3)
     product = build_product(task)
     cfg = dataclasses.replace(task.train, time_in_state=True)
-    k = kernel_inputs(product, reward_tables(product, "symbolic", cfg), cfg, 400)
+    k = kernel_inputs(product, reward_tables(product, get_method("symbolic"), cfg), cfg, 400)
     eng = make_cf_engine(engine, k, 0.0, product)
     eng.train(np.random.default_rng(3).random((400, 3, 3)), 0)
     q = np.asarray(eng.caches()[0], dtype=np.float64).reshape(-1, 3, N_ACTIONS)
@@ -253,7 +254,7 @@ def test_gym_experiences_make_the_tabular_learners_updates(
     a terminal time-out) gives the counterfactual kernel's Q table, entry for entry."""
     pytest.importorskip("gymnasium")
     from sadsl.gym import CounterfactualExperiences
-    from sadsl.gym.envs import make_task_env
+    from sadsl.gym.task_envs import make_task_env
 
     task = tiny(tmp_path, terminate_on_reject=terminate_on_reject)
     want, _, _ = one_episode(task, "python")

@@ -31,6 +31,7 @@ from sadsl.rl.learners.evaluate import (
 )
 from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
 from sadsl.rl.learners.tables import ProductTables, start_cumulative
+from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
 SPECS = Path(__file__).resolve().parents[1] / "specs"
@@ -281,7 +282,9 @@ def test_the_engines_row_caches_and_tie_masks_stay_exact(tis: bool) -> None:
     task = load_task(SPECS / "recurrence.toml")
     task = dataclasses.replace(task, train=dataclasses.replace(task.train, time_in_state=tis))
     product = build_product(task)
-    inputs = kernel_inputs(product, reward_tables(product, "symbolic", task.train), task.train, 300)
+    inputs = kernel_inputs(
+        product, reward_tables(product, get_method("symbolic"), task.train), task.train, 300
+    )
     rand = np.random.default_rng(0).random((300, product.horizon, 3))
     for name in ("numba", "python"):
         engine = make_engine(name, inputs, task.train.q_init)

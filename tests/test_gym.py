@@ -35,7 +35,7 @@ from sadsl.gym import (  # noqa: E402
     ValuationError,
     register_tasks,
 )
-from sadsl.rl import build_product, reward_tables  # noqa: E402
+from sadsl.rl import build_product, get_method, reward_tables  # noqa: E402
 from sadsl.rl.envs.gridworld import GridWorld  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -158,12 +158,12 @@ def test_wrapper_passes_check_env_on_other_envs() -> None:
 def test_spec_of_a_wrapped_env_recreates_it() -> None:
     env = frozen_lake(reward="lavaei")
     again = gym.make(env.spec)
-    assert isinstance(again, SpecWrapper) and again.shaping.method == "lavaei"
+    assert isinstance(again, SpecWrapper) and again.shaping.method.name == "lavaei"
     assert again.reset(seed=3) == env.reset(seed=3)
     made = gym.make("sadsl/Reach-v0", gamma=0.9, reward="sparse", horizon=7)
     remade = gym.make(made.spec)
     shaping = remade.get_wrapper_attr("shaping")
-    assert remade.get_wrapper_attr("horizon") == 7 and shaping.method == "sparse"
+    assert remade.get_wrapper_attr("horizon") == 7 and shaping.method.name == "sparse"
     assert shaping.discount == 0.9 and remade.spec.additional_wrappers == ()
     assert rollout(remade, 2) == rollout(made, 2)
 
@@ -246,7 +246,7 @@ def test_rewards_equal_the_backend_tables(
     task = load_task(SPECS / f"{name}.toml")
     product = build_product(task)
     train = dataclasses.replace(task.train, **variant)
-    tables = reward_tables(product, method, train)
+    tables = reward_tables(product, get_method(method), train)
     horizon = min(task.horizon, 80)  # a shorter limit is seen by the shaping too
     objective = {k: v for k, v in variant.items() if k != "discount"}
     env = gym.make(
@@ -290,7 +290,7 @@ def test_rewards_equal_the_backend_tables(
             else:
                 assert term == ends and trunc == timed_out
             entered = bool(acc[s2] and not acc[s])
-            assert r == pytest.approx(tables.reward(s, s2, entered, term), abs=1e-12)
+            assert r == pytest.approx(tables.transition(s, s2, entered, term), abs=1e-12)
             assert info["phi"] == pot[s2] and info["is_success"] == acc[s2]
             assert info["location_index"] == s2 // product.n_env_states
             assert info["potential"] == tables.potential[s2]

@@ -26,7 +26,8 @@ from sadsl.cli import main
 from sadsl.errors import ArgumentTypeError, ArgumentValueError, TaskError
 from sadsl.rl.envs import env_types
 from sadsl.rl.envs.gridworld import GRID_MEMORY_LIMIT, GridWorld, check_grid_size
-from sadsl.rl.tasks.train_table import CONFIGURATION_KEYS, TRAIN_KEYS
+from sadsl.rl.methods import methods as registry
+from sadsl.rl.tasks.train_table import configuration_keys, train_keys
 from sadsl.schemas import schema
 from sadsl.support.values import MAX_EPISODES, MAX_HORIZON
 
@@ -529,9 +530,9 @@ def test_sadsl_schema_task(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_the_schema_names_the_keys_the_loader_reads() -> None:
     props = schema("task")["properties"]
-    assert set(props["train"]["properties"]) == TRAIN_KEYS
+    assert set(props["train"]["properties"]) == train_keys(registry())
     configuration = props["configurations"]["additionalProperties"]["properties"]
-    assert set(configuration) == CONFIGURATION_KEYS
+    assert set(configuration) == configuration_keys(registry())
     env = props["env"]
     for name, kind in env_types().items():
         branch = env["then"] if name == "gymnasium" else env["else"]

@@ -33,6 +33,7 @@ import pytest
 from sadsl import load_task
 from sadsl.rl import build_product, solve_product
 from sadsl.rl.learners.qlearning import KernelInputs, kernel_inputs
+from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
 SPECS = Path(__file__).resolve().parents[1] / "specs"
@@ -51,7 +52,7 @@ def _setup(name: str, method: str, changes: dict[str, Any]) -> tuple[Any, Kernel
     task = load_task(SPECS / f"{name}.toml")
     cfg = dataclasses.replace(task.train, **changes)
     product = build_product(task)
-    k = kernel_inputs(product, reward_tables(product, method, cfg), cfg, cfg.episodes)
+    k = kernel_inputs(product, reward_tables(product, get_method(method), cfg), cfg, cfg.episodes)
     return product, k, solve_product(product).p_star
 
 
@@ -231,7 +232,7 @@ def test_authors_reward_is_not_acceptance_maximising() -> None:
     product = build_product(task)
     p_star = solve_product(product).p_star
     authors = dataclasses.replace(cfg, acceptance="every_step")
-    k = kernel_inputs(product, reward_tables(product, "sparse", authors), authors, 1)
+    k = kernel_inputs(product, reward_tables(product, get_method("sparse"), authors), authors, 1)
     ns, probs, end = _outcomes(k)
     r = np.where((end == 3) | (end == 1), k.d_max, 0.0)  # d_max on every step into acceptance
     v = np.zeros(k.tables.n_states)

@@ -110,7 +110,7 @@ def _inputs(name: str, method: str, **changes: Any) -> tuple[KernelInputs, Train
     task = load_task(SPECS / f"{name}.toml")
     cfg = dataclasses.replace(task.train, **changes)
     product = build_product(task)
-    return kernel_inputs(product, reward_tables(product, method, cfg), cfg, 40), cfg
+    return kernel_inputs(product, reward_tables(product, get_method(method), cfg), cfg, 40), cfg
 
 
 @pytest.mark.parametrize("option", sorted(OPTIONS))
@@ -368,10 +368,10 @@ def test_optimistic_initial_values() -> None:
     task = load_task(SPECS / "sequential.toml")
     product = build_product(task)
     cfg = dataclasses.replace(task.train, q_init="optimistic")
-    sym = reward_tables(product, "symbolic", cfg)
+    sym = reward_tables(product, get_method("symbolic"), cfg)
     assert sym.initial_q("optimistic") == pytest.approx(sym.scale * sym.potential.max())
     assert sym.initial_q("optimistic") > 0
-    assert reward_tables(product, "sparse", cfg).initial_q("optimistic") == 0.0
+    assert reward_tables(product, get_method("sparse"), cfg).initial_q("optimistic") == 0.0
     learner = make_learner(get_method("symbolic"), task, product, cfg, 5, "numba")
     assert np.all(learner.learner.q_table() == sym.initial_q("optimistic"))  # type: ignore[attr-defined]
     assert _parse('q_init = "optimistic"').train.q_init == "optimistic"

@@ -26,6 +26,7 @@ from sadsl.rl.learners import (
     wilson,
 )
 from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
+from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -351,7 +352,7 @@ def test_reward_tables_follow_semantics_d42() -> None:
     task = load_task(SPECS / "sequential.toml")
     p = build_product(task)
     cfg = task.train
-    rw = reward_tables(p, "symbolic", cfg)
+    rw = reward_tables(p, get_method("symbolic"), cfg)
     n = p.n_env_states
     g = grid_of(task)
     q = p.compiled.location_index
@@ -359,31 +360,35 @@ def test_reward_tables_follow_semantics_d42() -> None:
     def s(pos: tuple[int, int], loc: str) -> int:
         return q(loc) * n + g.cell(pos)
 
-    assert rw.reward(s((10, 10), "q0"), s((11, 11), "q0"), False, False) == 2
-    assert rw.reward(s((21, 21), "q0"), s((22, 22), "q1"), False, False) == 2
-    assert rw.reward(s((21, 23), "q0"), s((22, 24), "q1"), False, False) == -1
-    assert rw.reward(s((3, 22), "q2"), s((2, 23), "qF"), True, True) == 51
-    sparse = reward_tables(p, "sparse", cfg)
-    assert sparse.reward(s((3, 22), "q2"), s((2, 23), "qF"), True, True) == 50
-    assert sparse.reward(s((10, 10), "q0"), s((11, 11), "q0"), False, False) == 0
-    lav = reward_tables(p, "lavaei", cfg)
-    assert lav.reward(s((21, 21), "q0"), s((22, 22), "q1"), False, False) == pytest.approx(1 / 6)
-    assert lav.reward(s((3, 22), "q2"), s((2, 23), "qF"), True, True) == pytest.approx(50 + 2 / 3)
+    assert rw.transition(s((10, 10), "q0"), s((11, 11), "q0"), False, False) == 2
+    assert rw.transition(s((21, 21), "q0"), s((22, 22), "q1"), False, False) == 2
+    assert rw.transition(s((21, 23), "q0"), s((22, 24), "q1"), False, False) == -1
+    assert rw.transition(s((3, 22), "q2"), s((2, 23), "qF"), True, True) == 51
+    sparse = reward_tables(p, get_method("sparse"), cfg)
+    assert sparse.transition(s((3, 22), "q2"), s((2, 23), "qF"), True, True) == 50
+    assert sparse.transition(s((10, 10), "q0"), s((11, 11), "q0"), False, False) == 0
+    lav = reward_tables(p, get_method("lavaei"), cfg)
+    assert lav.transition(s((21, 21), "q0"), s((22, 22), "q1"), False, False) == pytest.approx(
+        1 / 6
+    )
+    assert lav.transition(s((3, 22), "q2"), s((2, 23), "qF"), True, True) == pytest.approx(
+        50 + 2 / 3
+    )
 
 
 def test_reward_tables_follow_semantics_d42_bounded_reach() -> None:
     task = load_task(SPECS / "reach.toml")
     p = build_product(task)
-    rw = reward_tables(p, "symbolic", task.train)
+    rw = reward_tables(p, get_method("symbolic"), task.train)
     n, g, loc = p.n_env_states, grid_of(task), p.compiled.location_index
 
     def s(pos: tuple[int, int], name: str) -> int:
         return loc(name) * n + g.cell(pos)
 
     # Counters are q0..q14 in BFS order; c_k is q_k.  The three SEMANTICS.md D4.2 rows:
-    assert rw.reward(s((0, 0), "q1"), s((1, 1), "q2"), False, False) == 2
-    assert rw.reward(s((3, 3), "q3"), s((4, 4), "qF"), True, True) == 14
-    assert rw.reward(s((3, 3), "q14"), s((3, 2), "qR"), False, False) == -6
+    assert rw.transition(s((0, 0), "q1"), s((1, 1), "q2"), False, False) == 2
+    assert rw.transition(s((3, 3), "q3"), s((4, 4), "qF"), True, True) == 14
+    assert rw.transition(s((3, 3), "q14"), s((3, 2), "qR"), False, False) == -6
 
 
 def test_exact_evaluation_with_time_in_the_state() -> None:
@@ -424,12 +429,12 @@ def test_exact_evaluation_with_time_in_the_state() -> None:
 def test_kernel_inputs_schedules() -> None:
     task = load_task(SPECS / "reach.toml")
     p = build_product(task)
-    k = kernel_inputs(p, reward_tables(p, "sparse", task.train), task.train, 500)
+    k = kernel_inputs(p, reward_tables(p, get_method("sparse"), task.train), task.train, 500)
     assert k.eps_steps == 0.5 * 500 * 25
     assert k.lr_kind == 1 and k.lr_floor == 0.01 and k.eps_glie == 0 and not k.double
     assert make_engine("python", k, 0.0).q_table().shape == (p.n_states * p.horizon, 9)
     timeless = dataclasses.replace(task.train, time_in_state=False)
-    k2 = kernel_inputs(p, reward_tables(p, "sparse", timeless), timeless, 500)
+    k2 = kernel_inputs(p, reward_tables(p, get_method("sparse"), timeless), timeless, 500)
     assert make_engine("numba", k2, 1.0).q_table().shape == (p.n_states, 9)
 
 
@@ -437,11 +442,15 @@ def test_failure_potential_option() -> None:
     task = load_task(SPECS / "sequential.toml")
     p = build_product(task)
     s0 = int(p.starts[0])
-    zero = reward_tables(p, "symbolic", task.train)
-    rej = reward_tables(p, "symbolic", dataclasses.replace(task.train, failure_potential="reject"))
-    assert zero.reward(s0, s0, False, True) == 84  # time-out: Phi(s) - 0
-    assert rej.reward(s0, s0, False, True) == 84 - 104  # time-out: Phi(s) - Phi_rej
-    lav = reward_tables(p, "lavaei", dataclasses.replace(task.train, failure_potential="reject"))
+    zero = reward_tables(p, get_method("symbolic"), task.train)
+    rej = reward_tables(
+        p, get_method("symbolic"), dataclasses.replace(task.train, failure_potential="reject")
+    )
+    assert zero.transition(s0, s0, False, True) == 84  # time-out: Phi(s) - 0
+    assert rej.transition(s0, s0, False, True) == 84 - 104  # time-out: Phi(s) - Phi_rej
+    lav = reward_tables(
+        p, get_method("lavaei"), dataclasses.replace(task.train, failure_potential="reject")
+    )
     assert lav.fail_potential == pytest.approx(0.5 * (4 - 3) / 3)  # -Phi_kappa(dead)
 
 

@@ -96,11 +96,12 @@ def task_diagnostics(path: str) -> tuple[Diagnostic, ...]:
     environment, and the product (a start that already accepts, tables too large)."""
     from ..api import load
     from ..checks import analyse
+    from ..rl.methods import methods
     from ..rl.product import build_product
     from ..rl.tasks import read_task
 
     try:
-        task = read_task(path, load)
+        task = read_task(path, load, methods=methods())
     except SadslError as exc:
         return exc.diagnostics
     spec_warnings = tuple(d for d in analyse(task.spec).diagnostics if d.severity == "warning")

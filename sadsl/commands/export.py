@@ -52,9 +52,10 @@ def run(args: argparse.Namespace) -> int:
         spec = load_spec(args.spec)
     else:  # a task file or a bundled task: its spec
         from ..api import load
+        from ..rl.methods import methods
         from ..rl.tasks import read_task
 
-        spec = read_task(task_path(args.spec), load).spec
+        spec = read_task(task_path(args.spec), load, methods=methods()).spec
     text = to_hoa(compile_spec(spec, dense=False), plain=args.plain)
     if args.output in (None, "-"):
         sys.stdout.write(text)

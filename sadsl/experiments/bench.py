@@ -22,6 +22,7 @@ from ..compile import compile_spec
 from ..rl.learners import TIE_POOL, kernel_inputs, make_engine, product_tables, solve_product
 from ..rl.learners.dense import dense_exact_acceptance
 from ..rl.learners.evaluate import Evaluator, greedy_caches
+from ..rl.methods import get_method
 from ..rl.product import build_product
 from ..rl.rewards import reward_tables
 from ..rl.tasks import Task
@@ -43,7 +44,7 @@ def _best(fn: Any, repeat: int) -> float:
 
 def _steps_per_second(task: Task, engine: str, episodes: int, repeat: int) -> tuple[float, bool]:
     product = build_product(task)
-    rewards = reward_tables(product, "symbolic", task.train)
+    rewards = reward_tables(product, get_method("symbolic"), task.train)
     inputs = kernel_inputs(product, rewards, task.train, episodes)
     rand = np.random.default_rng(0).random((episodes, task.horizon, 3))
     learner = make_engine(engine, inputs, rewards.initial_q(task.train.q_init))

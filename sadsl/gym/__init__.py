@@ -27,19 +27,18 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess by th
     ) from exc
 
 from .counterfactual import CounterfactualExperiences, Experience
-from .envs import (
+from .envs import FiniteMDPEnv, GridWorldEnv
+from .exact import ExactEvaluation, exact_acceptance, exact_evaluation
+from .options import GymArgumentError
+from .shaping import shaping_method_names
+from .task_envs import (
     TASK_IDS,
-    FiniteMDPEnv,
-    GridWorldEnv,
     TaskEnv,
     TaskSpecWrapper,
     find_task,
     make_task_env,
     register_tasks,
 )
-from .exact import ExactEvaluation, exact_acceptance, exact_evaluation
-from .options import GymArgumentError
-from .shaping import Shaping, shaping_method_names
 from .valuation import ValuationError
 from .vector import SpecVectorEnv, TaskVectorEnv
 from .wrapper import SpecWrapper
@@ -52,7 +51,6 @@ __all__ = [
     "FiniteMDPEnv",
     "GridWorldEnv",
     "GymArgumentError",
-    "Shaping",
     "SpecVectorEnv",
     "SpecWrapper",
     "TaskEnv",

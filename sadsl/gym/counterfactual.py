@@ -89,7 +89,7 @@ class CounterfactualExperiences(gym.Wrapper[Any, Any, Any, Any]):
         for q in range(c.n_locations):
             if q != q_real and (q == acc or (w.terminate_on_reject and q == rej)):
                 continue
-            p = w.shaping.potential(q, _phi(w, q, last.before))
+            p = w.shaping.at(q, _phi(w, q, last.before))
             q2, phi2 = w._read(q, last.after)
             accepting = q2 == acc
             terminated = last.terminated or accepting or (w.terminate_on_reject and q2 == rej)
@@ -98,7 +98,7 @@ class CounterfactualExperiences(gym.Wrapper[Any, Any, Any, Any]):
                 terminated, truncated = True, False
             r = w.shaping.reward(
                 p,
-                w.shaping.potential(q2, phi2),
+                w.shaping.at(q2, phi2),
                 entered=accepting and q != acc,
                 accepting=accepting,
                 failed=terminated and not accepting,

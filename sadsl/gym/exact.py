@@ -29,9 +29,10 @@ from ..rl.envs.toytext import from_transition_table
 from ..rl.learners.policy_eval import Rewards, policy_values
 from ..rl.learners.tables import product_tables
 from ..rl.product import Product
-from .envs import FiniteMDPEnv, make_task_env
+from .envs import FiniteMDPEnv
 from .options import fail
 from .policies import Policy, action_table
+from .task_envs import make_task_env
 from .wrapper import SpecWrapper
 
 __all__ = ["ExactEvaluation", "exact_acceptance", "exact_evaluation"]
@@ -138,7 +139,7 @@ def exact_evaluation(
 def task_discount(task: str | Path) -> float:
     """The discount of a task's ``[train]`` (the ``gamma`` of its env here)."""
     from ..rl.tasks import find_task
-    from .envs import _load
+    from .task_envs import _load
 
     return float(_load(str(find_task(task))).train.discount)
 

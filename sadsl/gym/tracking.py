@@ -57,8 +57,8 @@ class AcceptanceLog:
         if target is not None and not 0.0 <= float(target) <= 1.0:
             raise fail("G033", f"target must be a probability, got {target!r}")
         if isinstance(env, str | Path):  # made once, not at every evaluation
-            from .envs import make_task_env
             from .exact import task_discount
+            from .task_envs import make_task_env
 
             env = make_task_env(env, gamma=task_discount(env))
         self.env, self.every, self.target = env, every, target

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from ..compile import CompiledSpec
 from ..rl.envs import FiniteMDP
 from ..rl.product import spec_on_states
-from .envs import TASK_KEYWORDS, FiniteMDPEnv, SpecValuation, TaskEnv
+from .envs import FiniteMDPEnv
 from .options import (
     check_horizon,
     check_num_envs,
@@ -37,6 +37,7 @@ from .options import (
     fail,
     unknown_keywords,
 )
+from .task_envs import SpecValuation, TaskEnv, task_keywords
 from .wrapper import SpecWrapper
 
 __all__ = ["SpecVectorEnv", "TaskVectorEnv"]
@@ -286,7 +287,7 @@ class TaskVectorEnv(SpecVectorEnv):
                 "max_episode_steps is not a keyword of the sadsl task envs",
                 "pass horizon= (the spec wrapper then sees the time-out)",
             )
-        unknown_keywords(kwargs, TASK_KEYWORDS, "a sadsl vector env")
+        unknown_keywords(kwargs, task_keywords(), "a sadsl vector env")
         render_mode = kwargs.pop("render_mode", None)
         if render_mode is not None:
             raise fail(

@@ -24,7 +24,6 @@ otherwise (real variables) ``delta`` and ``Phi`` are evaluated exactly from the 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 from typing import Any, SupportsFloat, TypeAlias
@@ -46,7 +45,7 @@ from .options import (
     check_timeout,
     fail,
 )
-from .shaping import DEFAULTS, Shaping
+from .shaping import DEFAULTS, gym_shaping
 from .valuation import Reader, ValuationFn
 
 __all__ = ["FlatIndex", "SpecLike", "SpecWrapper", "inner_time_limit"]
@@ -118,8 +117,9 @@ class SpecWrapper(
       Default: ``env.unwrapped.valuation`` if the env defines one (:class:`FiniteMDPEnv`).
       A module-level function or a picklable object keeps the wrapper picklable.
     * ``reward``: ``"symbolic"`` (paper eq. 5), ``"sparse"`` (d_max on entering acceptance)
-      or ``"lavaei"`` (Lavaei et al. 2020); ``d_max``, ``reward_scale`` (c), ``kappa``,
-      ``failure_potential`` (``"zero"`` or ``"reject"``): as in :class:`sadsl.rl.TrainConfig`.
+      or ``"lavaei"`` (Lavaei et al. 2020); ``d_max``, ``reward_scale`` (c),
+      ``failure_potential`` (``"zero"`` or ``"reject"``): as in :class:`sadsl.rl.TrainConfig`;
+      every method's own constant (Lavaei's ``kappa``, :mod:`sadsl.rl.methods`) by name.
     * ``terminate_on_reject``: also end the episode on entering the rejecting sink.
     * ``flatten``: with a ``Discrete(n)`` env observation space, observe the product state
       ``(t * n_locations + q) * n + obs`` (``t`` only with the time) in one ``Discrete``
@@ -145,9 +145,9 @@ class SpecWrapper(
         flatten: bool = False,
         d_max: float = DEFAULTS.d_max,
         reward_scale: float = DEFAULTS.reward_scale,
-        kappa: float = DEFAULTS.kappa,
         failure_potential: str = DEFAULTS.failure_potential,
         terminate_on_reject: bool = DEFAULTS.terminate_on_reject,
+        **constants: float,
     ) -> None:
         RecordConstructorArgs.__init__(
             self,
@@ -161,9 +161,9 @@ class SpecWrapper(
             flatten=flatten,
             d_max=d_max,
             reward_scale=reward_scale,
-            kappa=kappa,
             failure_potential=failure_potential,
             terminate_on_reject=terminate_on_reject,
+            **constants,
             _disable_deepcopy=True,
         )
         gym.Wrapper.__init__(self, env)
@@ -175,15 +175,15 @@ class SpecWrapper(
         self._own_horizon = horizon is not None
         self.horizon = check_horizon(horizon, inner_time_limit(env), needs)
         self.compiled = _compiled(spec)
-        objective = dataclasses.replace(
-            DEFAULTS,
+        self.shaping = gym_shaping(
+            self.compiled,
+            reward,
+            gamma=self.gamma,
             d_max=d_max,
             reward_scale=reward_scale,
-            discount=self.gamma,
-            kappa=kappa,
-            failure_potential=failure_potential,  # type: ignore[arg-type]
+            failure_potential=failure_potential,
+            constants=constants,
         )
-        self.shaping = Shaping.of(self.compiled, reward, objective)
         self.terminate_on_reject = check_flag("terminate_on_reject", terminate_on_reject)
         self.valuation = self._valuation_fn(env, valuation)
         self._reader = Reader(self.compiled)
@@ -223,7 +223,7 @@ class SpecWrapper(
         obs, inner_info = self.env.reset(seed=seed, options=options)
         q, phi = self._read(self.compiled.initial, obs)
         self.location, self.phi, self.time = q, phi, 0
-        self._p = self.shaping.potential(q, phi)
+        self._p = self.shaping.at(q, phi)
         info = self._info(inner_info, 0.0)
         info["accepted_at_reset"] = q == self.compiled.accepting
         return self._observe(obs, q), info
@@ -244,7 +244,7 @@ class SpecWrapper(
         truncated = timed_out
         if timed_out and self.timeout == "terminate":
             terminated, truncated = True, False
-        p_next = self.shaping.potential(q, phi)
+        p_next = self.shaping.at(q, phi)
         r = self.shaping.reward(
             self._p,
             p_next,

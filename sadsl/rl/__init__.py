@@ -3,8 +3,8 @@
 envs/      the finite-MDP record and its makers (grid world, Gymnasium toy text, yours)
 tasks/     task files -> (finite MDP, spec, protocol)
 product.py the product of SEMANTICS.md 6, on the tables
-methods/   one module per reward method; the registry
-rewards.py a method's reward tables on a product
+methods/   one module per reward method (its potentials, constants, learner); the registry
+rewards.py one method's shaping on a spec (and on a product's states)
 learners/  the Q-learning kernel (numba and reference engines), the tau-MDP,
            exact and sampled evaluation, value iteration for p*
 """
@@ -17,9 +17,9 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from .envs import FiniteMDP, GridWorld, MDPError, finite_mdp, parse_ascii_map
     from .learners import Solution, solve_product
-    from .methods import Method, Potentials, get_method, method_names
+    from .methods import Constant, Method, Potentials, get_method, method_names, register
     from .product import Product, build_product
-    from .rewards import RewardTables, reward_tables
+    from .rewards import Shaping, reward_tables
     from .tasks import (
         PAPER_TASKS,
         EpsilonSchedule,
@@ -40,13 +40,15 @@ _LAZY = {
     "parse_ascii_map": "envs",
     "Solution": "learners",
     "solve_product": "learners",
+    "Constant": "methods",
     "Method": "methods",
     "Potentials": "methods",
     "get_method": "methods",
     "method_names": "methods",
+    "register": "methods",
     "Product": "product",
     "build_product": "product",
-    "RewardTables": "rewards",
+    "Shaping": "rewards",
     "reward_tables": "rewards",
     "PAPER_TASKS": "tasks",
     "EpsilonSchedule": "tasks",
@@ -59,6 +61,7 @@ _LAZY = {
 
 __all__ = [
     "PAPER_TASKS",
+    "Constant",
     "EpsilonSchedule",
     "FiniteMDP",
     "GridWorld",
@@ -67,7 +70,7 @@ __all__ = [
     "Method",
     "Potentials",
     "Product",
-    "RewardTables",
+    "Shaping",
     "Solution",
     "Task",
     "TrainConfig",
@@ -78,6 +81,7 @@ __all__ = [
     "make_task",
     "method_names",
     "parse_ascii_map",
+    "register",
     "reward_tables",
     "solve_product",
 ]

@@ -50,6 +50,7 @@ def parse_spec(payload: JSON) -> Spec:
 def build_task(payload: JSON, spec: Spec) -> Task:
     """The page's task file with the page's spec in place of the file it names (the file
     named is only looked at, never read: the editor's text is the spec)."""
+    from ..rl.methods import methods
     from ..rl.tasks import parse_task
 
     return parse_task(
@@ -57,6 +58,7 @@ def build_task(payload: JSON, spec: Spec) -> Task:
         payload["task_name"],
         base=Path(payload["task_base"]),
         load_spec=lambda _path: spec,
+        methods=methods(),
     )
 
 

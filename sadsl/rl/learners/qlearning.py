@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..product import Product
-from ..rewards import RewardTables
+from ..rewards import Shaping
 from ..tasks import TrainConfig
 from .evaluate import Evaluator, publish_in_place, to_published
 from .jit import numba_available
@@ -112,7 +112,7 @@ class KernelInputs:
 
 def kernel_inputs(
     product: Product,
-    rewards: RewardTables,
+    rewards: Shaping,
     train: TrainConfig,
     episodes: int,
     tables: ProductTables | None = None,
@@ -122,7 +122,7 @@ def kernel_inputs(
     return KernelInputs(
         tables=tables,
         end=tables.end(train.terminate_on_reject, train.acceptance == "every_step"),
-        potential=rewards.potential,
+        potential=rewards.table(),
         accept_potential=rewards.accept_potential,
         fail_potential=rewards.fail_potential,
         d_max=rewards.d_max,
@@ -334,7 +334,7 @@ class QLearner:
     def __init__(
         self,
         product: Product,
-        rewards: RewardTables,
+        rewards: Shaping,
         train: TrainConfig,
         episodes: int,
         engine: str = "numba",

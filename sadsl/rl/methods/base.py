@@ -1,4 +1,4 @@
-"""What a reward method is: its potentials (or its own learner), as one record.
+"""What a reward method is: its potentials, its own constants and the learner it names.
 
 Every automaton method pays the sparse reward ``d_max`` on entering acceptance (paper eq.
 sparse-reward) plus potential-based shaping in one "distance" form (SEMANTICS.md D4.2,
@@ -16,23 +16,54 @@ is 0 (``failure_potential = "zero"``, SEMANTICS.md 5.3) or the method's largest 
 (``"reject"``).  Because the terminal potentials are constant on accepted and on failed
 episodes, the shaped return is ``(d_max + c (P_fail - P_acc)) [accepted] + const``: the
 acceptance-optimal policies are kept (Grzes 2017).
+
+This module is a leaf of :mod:`sadsl.rl`: a method reads a training protocol through
+:class:`Settings` (which :class:`sadsl.rl.TrainConfig` satisfies) and names its learner
+by a key of :mod:`sadsl.rl.learners.factory`; it imports no task, learner or product.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
 
     from ...compile import CompiledSpec
-    from ..learners.base import Learner
-    from ..product import Product
-    from ..tasks import Task, TrainConfig
+    from ...support.values import Bounds
 
-__all__ = ["Method", "Potentials", "shaped_reward"]
+__all__ = ["Constant", "Method", "Potentials", "Settings", "shaped_reward"]
+
+
+class Settings(Protocol):
+    """What a method reads of a training protocol: ``d_max``, the symbolic potential's
+    variant and the values of the methods' own constants (``(name, value)`` pairs)."""
+
+    @property
+    def d_max(self) -> float: ...
+
+    @property
+    def potential(self) -> str: ...
+
+    @property
+    def constants(self) -> tuple[tuple[str, float], ...]: ...
+
+
+@dataclass(frozen=True)
+class Constant:
+    """A constant of one method: its key in ``[train]`` and in the Gymnasium wrappers'
+    keywords, its default, the values it may take and one line of documentation."""
+
+    name: str
+    default: float
+    bounds: Bounds
+    doc: str
+
+    def of(self, settings: Settings) -> float:
+        """The constant's value in ``settings`` (its default where it is not set)."""
+        return float(dict(settings.constants).get(self.name, self.default))
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,19 +106,22 @@ class Method:
     * ``name``: the method's name in task files, the CLI and run records;
     * ``label``: its name in tables and plots; ``summary``: one line for ``--help``/docs;
     * ``rank``: the display order;
-    * ``potentials(compiled, train)``: the shaping potentials of an automaton method;
-    * ``learner(task, product, train, episodes, engine)``: for methods that bring their own
-      learner (the tau-MDP) instead of shaping the product; ``check(task)`` raises
-      :class:`~sadsl.errors.NotApplicableError` where the method does not apply.
+    * ``potentials(compiled, settings)``: the shaping potentials of an automaton method;
+    * ``learner``: the key of the learner a method brings instead of shaping the product
+      (the tau-MDP's ``"taumdp"``, :mod:`sadsl.rl.learners.factory`); ``check(task)``
+      raises :class:`~sadsl.errors.NotApplicableError` where the method does not apply;
+    * ``constants``: the method's own constants (:class:`Constant`), set in a task file's
+      ``[train]`` and as keywords of the Gymnasium wrappers.
     """
 
     name: str
     label: str
     summary: str
     rank: int
-    potentials: Callable[[CompiledSpec, TrainConfig], Potentials] | None = None
-    learner: Callable[[Task, Product, TrainConfig, int, str], Learner] | None = None
-    check: Callable[[Task], None] | None = None
+    potentials: Callable[[CompiledSpec, Settings], Potentials] | None = None
+    learner: str | None = None
+    check: Callable[[Any], None] | None = None
+    constants: tuple[Constant, ...] = ()
 
     @property
     def shapes_the_product(self) -> bool:

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .base import Method, Potentials
+from .base import Method, Potentials, Settings
 
 if TYPE_CHECKING:
     from ...compile import CompiledSpec
-    from ..tasks import TrainConfig
 
 __all__ = ["METHOD"]
 
 
-def potentials(compiled: CompiledSpec, train: TrainConfig) -> Potentials:
+def potentials(compiled: CompiledSpec, settings: Settings) -> Potentials:
     """P = 0 everywhere."""
     import numpy as np
 

@@ -2,10 +2,46 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal, Protocol
 
-__all__ = ["EpsilonSchedule", "LearningRate", "TrainConfig"]
+if TYPE_CHECKING:
+    from ...support.values import Bounds
+
+__all__ = [
+    "EpsilonSchedule",
+    "LearningRate",
+    "MethodConstant",
+    "MethodDeclaration",
+    "Methods",
+    "TrainConfig",
+]
+
+
+class MethodConstant(Protocol):
+    """A method's own constant as the task loader reads it (``[train] NAME = value``)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def default(self) -> float: ...
+
+    @property
+    def bounds(self) -> Bounds: ...
+
+
+class MethodDeclaration(Protocol):
+    """What the task loader needs of a method: its constants."""
+
+    @property
+    def constants(self) -> tuple[MethodConstant, ...]: ...
+
+
+#: The methods a task may name, by name (the registry, :func:`sadsl.rl.methods.methods`,
+#: is passed in by the caller, as the spec loader is).
+Methods = Mapping[str, MethodDeclaration]
 
 
 @dataclass(frozen=True)
@@ -51,7 +87,6 @@ class TrainConfig:
     * ``learning_rate``, ``epsilon``: schedules; ``discount``: gamma; ``q_init``: initial Q.
     * ``d_max``: the sparse reward on entering acceptance (paper eq. sparse-reward).
     * ``reward_scale``: c in ``R + c (Phi(s,q) - gamma Phi(s',q'))`` (symbolic, lavaei).
-    * ``kappa``: the Lavaei potential's constant; ``beta``: the tau-MDP's log-sum-exp constant.
     * ``terminate_on_reject``: end episodes on entering the rejecting sink.
     * ``time_in_state``: learn on (t, s, q) (default: exact, see docs/tasks.md), on (s, q),
       or ``"auto"``: on (s, q) where the automaton decides every run within the horizon
@@ -87,6 +122,9 @@ class TrainConfig:
       filtered; vpd stays exact, see docs/experiments.md).
     * ``counterfactual``: after each real step, update every automaton location's row with
       that step's experience (CRM, Toro Icarte et al. 2022; docs/counterfactual.md).
+    * ``constants``: the values of the methods' own constants (Lavaei's ``kappa``, the
+      tau-MDP's ``beta``: :mod:`sadsl.rl.methods`), ``(name, value)`` pairs sorted by name;
+      a constant left out takes its method's default.
     """
 
     episodes: int = 10_000
@@ -99,8 +137,6 @@ class TrainConfig:
     d_max: float = 50.0
     q_init: float | Literal["optimistic"] = 0.0
     reward_scale: float = 1.0
-    kappa: float = 0.5
-    beta: float = 50.0
     terminate_on_reject: bool = False
     time_in_state: bool | Literal["auto"] = True
     failure_potential: Literal["zero", "reject"] = "zero"
@@ -114,6 +150,7 @@ class TrainConfig:
     update: Literal["standard", "authors"] = "standard"
     potential: Literal["exact", "authors"] = "exact"
     counterfactual: bool = False
+    constants: tuple[tuple[str, float], ...] = ()
 
     def episodes_of(self, method: str) -> int:
         """The episode budget of ``method``: its ``method_episodes`` entry, else ``episodes``."""

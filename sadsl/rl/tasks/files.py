@@ -22,9 +22,11 @@ from ...support.tomls import loads as toml_loads
 from ...support.values import HORIZON, collect
 from ..envs import env_types
 from ..envs.mdp import FiniteMDP
+from .config import Methods
+from .configurations import load_configurations
 from .located import Errors, Located, Override, SectionProblems
 from .task import Task, label_problems, start_problems
-from .train_table import TRAIN_KEYS, load_configurations, load_train
+from .train_table import load_train, train_keys
 
 __all__ = ["Override", "SpecLoader", "parse_task", "read_task"]
 
@@ -33,18 +35,22 @@ _TASK_KEYS = frozenset({"name", "spec", "metric", "region_distance"})
 _ENV_COMMON = frozenset({"type", "horizon"})
 
 
-def _schema() -> dict[str, frozenset[str]]:
+def _schema(methods: Methods) -> dict[str, frozenset[str]]:
     env_keys = frozenset().union(*(t.keys for t in env_types().values())) | _ENV_COMMON
     return {
         "task": _TASK_KEYS,
         "env": env_keys,
-        "train": TRAIN_KEYS,
+        "train": train_keys(methods),
         "configurations": frozenset(),  # tables of [train] keys: load_configurations
     }
 
 
 def read_task(
-    path: str | Path, load_spec: SpecLoader, overrides: tuple[Override, ...] = ()
+    path: str | Path,
+    load_spec: SpecLoader,
+    overrides: tuple[Override, ...] = (),
+    *,
+    methods: Methods,
 ) -> Task:
     """Load and validate a task file (with ``overrides`` of its keys applied); raises
     :class:`TaskError` listing every problem."""
@@ -61,7 +67,9 @@ def read_task(
         text = data.decode("utf-8-sig")  # a byte-order mark is allowed, as in .sa files
     except UnicodeDecodeError:
         raise TaskError.single("T001", f"task file {path} is not UTF-8 text") from None
-    return parse_task(text, str(path), base=p.parent, load_spec=load_spec, overrides=overrides)
+    return parse_task(
+        text, str(path), base=p.parent, load_spec=load_spec, methods=methods, overrides=overrides
+    )
 
 
 def parse_task(
@@ -70,10 +78,13 @@ def parse_task(
     *,
     base: Path | None = None,
     load_spec: SpecLoader,
+    methods: Methods,
     overrides: tuple[Override, ...] = (),
 ) -> Task:
     """Validate task TOML text; the spec path is relative to ``base``.  ``overrides``
-    replace keys of the file before validation (and are validated the same way)."""
+    replace keys of the file before validation (and are validated the same way).
+    ``methods`` are the methods the task may run, with their constants (the registry,
+    :func:`sadsl.rl.methods.methods`)."""
     where = Located(filename, text)
     errs = Errors(where, overrides)
     data = _toml(text, where)
@@ -86,7 +97,7 @@ def parse_task(
         train_section = data.get("train")
         if isinstance(train_section, dict):  # a new budget is every method's budget
             train_section.pop("method_episodes", None)
-    schema = _schema()
+    schema = _schema(methods)
     _unknown_keys(data, schema, errs)
     task_t, env_t, train_t = (_table(data, k) for k in ("task", "env", "train"))
     name = task_t.get("name", Path(filename).stem)
@@ -113,10 +124,10 @@ def parse_task(
     spec, spec_path = _load_spec(task_t, base, errs, load_spec)
     mdp = _load_env(env_t, errs)
     horizon = _horizon(env_t, errs)
-    train = load_train(train_t, errs)
+    train = load_train(train_t, errs, methods)
     forced = {o.key: o.value for o in overrides if o.section == "train"}
     variants, refused = load_configurations(
-        data.get("configurations"), train_t, train, errs, forced
+        data.get("configurations"), train_t, train, errs, methods, forced
     )
     task = None
     if spec is not None and mdp is not None and horizon is not None and not errs.diags:

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from ....ir import Expr
 from ....logic.robustness import robustness_bounds, robustness_signal, spec_regions
 from ....logic.tau import TauShape, tau_shape
+from ...methods.taumdp import BETA
 from ...product import Product, build_product
 from ...tasks import Task
 
@@ -131,7 +132,7 @@ def build_taumdp(task: Task, product: Product | None = None) -> TauMDP:
     regions = spec_regions(task.spec)
     rho = robustness_bounds(shape.phi, values[:-1], names, regions)
     steps = min(task.horizon, shape.T + shape.tau - 1)
-    return TauMDP(shape, float(task.train.beta), steps, product, values, names, regions, rho)
+    return TauMDP(shape, BETA.of(task.train), steps, product, values, names, regions, rho)
 
 
 def reachable_histories(mdp: TauMDP, limit: int = STATE_LIMIT) -> list[NDArray[np.int64]] | None:

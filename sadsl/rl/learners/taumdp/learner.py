@@ -14,13 +14,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ....errors import Diagnostic, NotApplicableError
+from ...methods.taumdp import check_options
 from ...product import Product
 from ...tasks import Task, TrainConfig
 from .evaluate import QTable, exact_acceptance, sampled_acceptance
 from .histories import CLIP, STATE_LIMIT, TauMDP, build_taumdp, reachable_histories, unique
 
-__all__ = ["HistoryQLearning", "TauLearner", "check_options"]
+__all__ = ["HistoryQLearning", "TauLearner"]
 
 
 class HistoryQLearning:
@@ -134,41 +134,6 @@ def _setup(mdp: TauMDP, limit: int) -> tuple[list[NDArray[np.int64]] | None, dic
             _SETUPS.pop(next(iter(_SETUPS)))
         _SETUPS[key] = (histories, rewards)
     return _SETUPS[key]
-
-
-def check_options(name: str, train: TrainConfig) -> None:
-    """Raise NotApplicableError (T100) for the learner options the tau-MDP's own
-    Q-learning does not have (it would otherwise ignore them)."""
-    unsupported = [
-        what
-        for what, used in (
-            ('learner = "double"', train.learner != "q"),
-            ('learning_rate = { schedule = "visits" }', train.learning_rate.kind == "visits"),
-            ('epsilon = { schedule = "glie" }', train.epsilon.kind == "glie"),
-            ('q_init = "optimistic"', train.q_init == "optimistic"),
-            ('timeout = "bootstrap"', train.timeout == "bootstrap"),
-            ('acceptance = "every_step"', train.acceptance != "terminal"),
-            ('ties = "first"', train.ties != "random"),
-            ('update = "authors"', train.update != "standard"),
-            ("a learning-rate offset", train.learning_rate.offset != 0),
-            ("epsilon first_step", train.epsilon.first_step is not None),
-            ("counterfactual updates (it has no automaton locations)", train.counterfactual),
-        )
-        if used
-    ]
-    if unsupported:
-        raise NotApplicableError(
-            [
-                Diagnostic(
-                    "error",
-                    "T100",
-                    f"the tau-MDP learner of task '{name}' has no " + ", no ".join(unsupported),
-                    None,
-                    "these options are for the automaton methods (sparse, symbolic, "
-                    "lavaei); run the tau-MDP with plain Q-learning",
-                )
-            ]
-        )
 
 
 class TauLearner:
