@@ -42,8 +42,11 @@ from .rows import (
     LIST_HELPERS,
     nth_bit,
     row_argmax,
+    row_count,
+    row_index,
+    row_max,
+    tie_mask,
     tied_action,
-    update_row,
 )
 
 __all__ = ["compiled_cf_kernel", "reference_cf_kernel", "train_cf_kernel"]
@@ -103,7 +106,6 @@ def train_cf_kernel(
     whether its target bootstraps."""
     masks = len(T) == len(C)
     double = len(QA) > 0
-    nxt = 0.0  # read by the authors' update only, which sets it first
     last_t = -1 if boot else horizon - 1
     eps_slope = eps_end - eps_start
     single_start = len(STARTS) == 1
@@ -215,27 +217,53 @@ def train_cf_kernel(
                     lr = n_visits**-lr_omega
                     if lr < lr_floor:
                         lr = lr_floor
-                update_row(
-                    Q,
-                    QA,
-                    QB,
-                    M,
-                    C,
-                    F,
-                    T,
-                    at,
-                    qi,
-                    a,
-                    n_actions,
-                    lr,
-                    target,
-                    nxt,
-                    gamma,
-                    double,
-                    own_a,
-                    authors,
-                    masks,
-                )
+                old = Q[at]
+                if double:
+                    if own_a:
+                        QA[at] += lr * (target - QA[at])
+                    else:
+                        QB[at] += lr * (target - QB[at])
+                    new = QA[at] + QB[at]
+                elif authors:
+                    new = old + lr * (target + gamma * (nxt - old))
+                else:
+                    new = old + lr * (target - old)
+                Q[at] = new
+                m = M[qi]
+                c = C[qi]
+                if new > m:
+                    M[qi] = new
+                    C[qi] = 1
+                    F[qi] = a
+                    if masks:
+                        T[qi] = 1 << a
+                elif old == m:
+                    if new < m:
+                        if c > 1:
+                            C[qi] = c - 1
+                            if masks:
+                                bits = T[qi] ^ (1 << a)
+                                T[qi] = bits
+                                if F[qi] == a:
+                                    F[qi] = nth_bit(bits, 0, 0)
+                            elif F[qi] == a:
+                                lo = qi * n_actions
+                                F[qi] = row_index(Q, m, at + 1, lo + n_actions) - lo
+                        else:
+                            lo = qi * n_actions
+                            row = Q[lo : lo + n_actions]
+                            m = row_max(row)
+                            M[qi] = m
+                            C[qi] = row_count(row, m)
+                            F[qi] = row_index(row, m, 0, n_actions)
+                            if masks:
+                                T[qi] = tie_mask(Q, m, lo, n_actions)
+                elif new == m:
+                    C[qi] = c + 1
+                    if a < F[qi]:
+                        F[qi] = a
+                    if masks:
+                        T[qi] |= 1 << a
             step += 1
             if real_end:
                 break

@@ -22,7 +22,6 @@ __all__ = [
     "row_max",
     "tie_mask",
     "tied_action",
-    "update_row",
 ]
 
 #: Rows of at most this many actions keep the set of their maximising actions as the bits
@@ -130,83 +129,6 @@ def _tied_action(Q: Any, m: float, first: int, lo: int, j: int, n_actions: int) 
 
 tied_action = njit(_tied_action)
 
-
-def _update_row(
-    Q: Any,
-    QA: Any,
-    QB: Any,
-    M: Any,
-    C: Any,
-    F: Any,
-    T: Any,
-    at: int,
-    qi: int,
-    a: int,
-    n_actions: int,
-    lr: float,
-    target: float,
-    nxt: float,
-    gamma: float,
-    double: bool,
-    own_a: bool,
-    authors: bool,
-    masks: bool,
-) -> None:
-    """One update of ``Q[at]`` (action ``a`` of row ``qi``) towards ``target`` (``nxt``:
-    the authors' bootstrapped value), and the row's caches: its maximum ``M``, the count
-    ``C`` and the first ``F`` of its maximisers, their bit mask ``T`` (with ``masks``).
-    Inlined into both training kernels, so that they run the very same update."""
-    c = C[qi]
-    old = Q[at]
-    if double:
-        if own_a:
-            QA[at] += lr * (target - QA[at])
-        else:
-            QB[at] += lr * (target - QB[at])
-        new = QA[at] + QB[at]
-    elif authors:
-        new = old + lr * (target + gamma * (nxt - old))
-    else:
-        new = old + lr * (target - old)
-    Q[at] = new
-    m = M[qi]
-    if new > m:
-        M[qi] = new
-        C[qi] = 1
-        F[qi] = a
-        if masks:
-            T[qi] = 1 << a
-    elif old == m:
-        if new < m:
-            if c > 1:
-                C[qi] = c - 1
-                if masks:
-                    bits = T[qi] ^ (1 << a)
-                    T[qi] = bits
-                    if F[qi] == a:
-                        F[qi] = nth_bit(bits, 0, 0)
-                elif F[qi] == a:
-                    lo = qi * n_actions
-                    F[qi] = row_index(Q, m, at + 1, lo + n_actions) - lo
-            else:
-                lo = qi * n_actions
-                row = Q[lo : lo + n_actions]
-                m = row_max(row)
-                M[qi] = m
-                C[qi] = row_count(row, m)
-                F[qi] = row_index(row, m, 0, n_actions)
-                if masks:
-                    T[qi] = tie_mask(Q, m, lo, n_actions)
-    elif new == m:
-        C[qi] = c + 1
-        if a < F[qi]:
-            F[qi] = a
-        if masks:
-            T[qi] |= 1 << a
-
-
-update_row = njit(_update_row, inline=True)
-
 _LISTS: dict[str, Any] = {"row_count": list.count, "row_index": list.index, "row_max": max}
 
 #: The helpers' list twins, for :func:`sadsl.rl.learners.jit.reference`.
@@ -218,4 +140,3 @@ LIST_HELPERS: dict[str, Any] = {
     "row_argmax": _row_argmax,
     "tied_action": reference(_tied_action, **_LISTS),
 }
-LIST_HELPERS["update_row"] = reference(_update_row, **LIST_HELPERS)
