@@ -126,9 +126,7 @@ class FiniteMDPEnv(gym.Env[StateObs, np.int64]):
             return None
         if self._picture is None:
             self._picture = Picture(self.mdp)
-        if self.render_mode == "ansi":
-            return self._picture.ansi(self.state, compiled, location, caption)
-        return self._picture.rgb(self.state, compiled, location, caption)
+        return self._picture.draw(self.render_mode, self.state, compiled, location, caption)
 
     def valuation(self, obs: StateObs) -> dict[str, int | float]:
         """The labels ``v(s)`` of an observation."""

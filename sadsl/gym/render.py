@@ -156,30 +156,28 @@ class Picture:
         parts += [f"{ch} -> {name}" for ch, name in sorted(names.items())]
         return "  ".join(parts)
 
-    def ansi(
+    def draw(
         self,
+        mode: str,
         state: int,
         compiled: CompiledSpec | None = None,
         location: int | None = None,
         caption: str | None = None,
-    ) -> str:
-        """The map as text (one line per row), the agent ``@``, then the caption."""
+    ) -> str | NDArray[np.uint8]:
+        """The map with the agent at ``state`` and the regions seen from ``location``:
+        ``"ansi"``, text (one line per row, the agent ``@``, then the caption); else an
+        ``(H, W, 3)`` uint8 image with the caption below it."""
         cells, names = self.symbols(state, compiled, location)
         r, c = int(self.layout.row[state]), int(self.layout.col[state])
-        cells[r][c] = "@"
-        text = "\n".join("".join(line) for line in cells)
         below = self.caption(names, caption)
-        return text + ("\n" + below if below else "") + "\n"
+        if mode == "ansi":
+            cells[r][c] = "@"
+            text = "\n".join("".join(line) for line in cells)
+            return text + ("\n" + below if below else "") + "\n"
+        return _with_caption(self._image(cells, r, c), below)
 
-    def rgb(
-        self,
-        state: int,
-        compiled: CompiledSpec | None = None,
-        location: int | None = None,
-        caption: str | None = None,
-    ) -> NDArray[np.uint8]:
-        """The map as an ``(H, W, 3)`` uint8 image with the caption below it."""
-        cells, names = self.symbols(state, compiled, location)
+    def _image(self, cells: list[list[str]], r: int, c: int) -> NDArray[np.uint8]:
+        """The cells as coloured squares, the agent a black disc in cell ``(r, c)``."""
         rows, cols = self.layout.rows, self.layout.cols
         size = max(6, min(32, 512 // max(rows, cols)))
         lut = np.array(list(_COLOURS.values()), dtype=np.uint8)
@@ -188,13 +186,13 @@ class Picture:
         image = np.repeat(np.repeat(lut[codes], size, axis=0), size, axis=1)
         image[::size, :] = _GRID_LINE
         image[:, ::size] = _GRID_LINE
-        r, c = int(self.layout.row[state]), int(self.layout.col[state])
         yy, xx = np.mgrid[0:size, 0:size]
         centre = (size - 1) / 2
         disc = (yy - centre) ** 2 + (xx - centre) ** 2 <= (size * 0.33) ** 2
         block = image[r * size : (r + 1) * size, c * size : (c + 1) * size]
         block[disc] = (0, 0, 0)
-        return _with_caption(image, self.caption(names, caption))
+        out: NDArray[np.uint8] = image
+        return out
 
 
 def _with_caption(image: NDArray[np.uint8], text: str) -> NDArray[np.uint8]:

@@ -30,11 +30,12 @@ def potentials(compiled: CompiledSpec, settings: Settings) -> Potentials:
     return Potentials(per_loc, 0.0, float(per_loc[compiled.accepting]), float(dead[-1]))
 
 
+#: name, label (tables, plots), summary (--help, docs), display rank
 METHOD = Method(
-    name="lavaei",
-    label="Lavaei et al. 2020",
-    summary="the automaton potential of Lavaei et al. 2020 (eta levels, kappa)",
-    rank=2,
+    "lavaei",
+    "Lavaei et al. 2020",
+    "the automaton potential of Lavaei et al. 2020 (eta levels, kappa)",
+    2,
     potentials=potentials,
     constants=(KAPPA,),
 )

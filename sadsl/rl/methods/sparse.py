@@ -19,10 +19,11 @@ def potentials(compiled: CompiledSpec, settings: Settings) -> Potentials:
     return Potentials(np.zeros(compiled.n_locations), 0.0, 0.0, 0.0)
 
 
+#: name, label (tables, plots), summary (--help, docs), display rank
 METHOD = Method(
-    name="sparse",
-    label="sparse",
-    summary="the task reward alone: d_max on entering acceptance",
-    rank=1,
+    "sparse",
+    "sparse",
+    "the task reward alone: d_max on entering acceptance",
+    1,
     potentials=potentials,
 )

@@ -25,10 +25,11 @@ def potentials(compiled: CompiledSpec, settings: Settings) -> Potentials:
     return Potentials(zeros, 1.0, 0.0, float(compiled.phi_rej))
 
 
+#: name, label (tables, plots), summary (--help, docs), display rank
 METHOD = Method(
-    name="symbolic",
-    label="symbolic (ours)",
-    summary="the paper's symbolic potential Phi(s, q) (eta, Phi_sym, vpd)",
-    rank=0,
+    "symbolic",
+    "symbolic (ours)",
+    "the paper's symbolic potential Phi(s, q) (eta, Phi_sym, vpd)",
+    0,
     potentials=potentials,
 )

@@ -7,6 +7,8 @@ It does not shape the product: it names its own learner (``"taumdp"``,
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from operator import attrgetter
 from typing import TYPE_CHECKING, Protocol
 
 from ...errors import Diagnostic, NotApplicableError
@@ -16,48 +18,27 @@ from .base import Constant, Method
 if TYPE_CHECKING:
     from ...ir import Spec
 
-__all__ = ["BETA", "METHOD", "Options", "check_options"]
+__all__ = ["BETA", "METHOD", "check_options"]
 
 #: beta of the log-sum-exp robustness reward (Aksaray et al. 2016)
 BETA = Constant("beta", 50.0, MAGNITUDE, "the tau-MDP's log-sum-exp constant")
 
 
-class _Schedule(Protocol):
-    @property
-    def kind(self) -> str: ...
-
-
-class _Rate(_Schedule, Protocol):
-    @property
-    def offset(self) -> int: ...
-
-
-class _Exploration(_Schedule, Protocol):
-    @property
-    def first_step(self) -> float | None: ...
-
-
-class Options(Protocol):
-    """The learner options of a training protocol that the tau-MDP checks."""
-
-    @property
-    def learner(self) -> str: ...
-    @property
-    def learning_rate(self) -> _Rate: ...
-    @property
-    def epsilon(self) -> _Exploration: ...
-    @property
-    def q_init(self) -> float | str: ...
-    @property
-    def timeout(self) -> str: ...
-    @property
-    def acceptance(self) -> str: ...
-    @property
-    def ties(self) -> str: ...
-    @property
-    def update(self) -> str: ...
-    @property
-    def counterfactual(self) -> bool: ...
+#: (what the tau-MDP's own Q-learning does not have, the protocol's attribute, whether
+#: its value asks for it)
+_UNSUPPORTED: tuple[tuple[str, str, Callable[[object], bool]], ...] = (
+    ('learner = "double"', "learner", lambda v: v != "q"),
+    ('learning_rate = { schedule = "visits" }', "learning_rate.kind", lambda v: v == "visits"),
+    ('epsilon = { schedule = "glie" }', "epsilon.kind", lambda v: v == "glie"),
+    ('q_init = "optimistic"', "q_init", lambda v: v == "optimistic"),
+    ('timeout = "bootstrap"', "timeout", lambda v: v == "bootstrap"),
+    ('acceptance = "every_step"', "acceptance", lambda v: v != "terminal"),
+    ('ties = "first"', "ties", lambda v: v != "random"),
+    ('update = "authors"', "update", lambda v: v != "standard"),
+    ("a learning-rate offset", "learning_rate.offset", lambda v: v != 0),
+    ("epsilon first_step", "epsilon.first_step", lambda v: v is not None),
+    ("counterfactual updates (it has no automaton locations)", "counterfactual", bool),
+)
 
 
 class _Task(Protocol):
@@ -66,29 +47,13 @@ class _Task(Protocol):
     @property
     def spec(self) -> Spec: ...
     @property
-    def train(self) -> Options: ...
+    def train(self) -> object: ...
 
 
-def check_options(name: str, train: Options) -> None:
+def check_options(name: str, train: object) -> None:
     """Raise NotApplicableError (T100) for the learner options the tau-MDP's own
     Q-learning does not have (it would otherwise ignore them)."""
-    unsupported = [
-        what
-        for what, used in (
-            ('learner = "double"', train.learner != "q"),
-            ('learning_rate = { schedule = "visits" }', train.learning_rate.kind == "visits"),
-            ('epsilon = { schedule = "glie" }', train.epsilon.kind == "glie"),
-            ('q_init = "optimistic"', train.q_init == "optimistic"),
-            ('timeout = "bootstrap"', train.timeout == "bootstrap"),
-            ('acceptance = "every_step"', train.acceptance != "terminal"),
-            ('ties = "first"', train.ties != "random"),
-            ('update = "authors"', train.update != "standard"),
-            ("a learning-rate offset", train.learning_rate.offset != 0),
-            ("epsilon first_step", train.epsilon.first_step is not None),
-            ("counterfactual updates (it has no automaton locations)", train.counterfactual),
-        )
-        if used
-    ]
+    unsupported = [what for what, key, used in _UNSUPPORTED if used(attrgetter(key)(train))]
     if unsupported:
         raise NotApplicableError(
             [

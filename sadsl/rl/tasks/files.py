@@ -192,16 +192,8 @@ def _unknown_keys(
 ) -> None:
     for section, body in data.items():
         if section not in schema:
-            close = difflib.get_close_matches(section, list(schema), n=1)
-            errs.add(
-                "T002",
-                section,
-                None,
-                "unknown section",
-                f"did you mean [{close[0]}]?"
-                if close
-                else "sections are [task], [env], [train], [configurations.NAME]",
-            )
+            sections = "sections are [task], [env], [train], [configurations.NAME]"
+            _unknown(errs, section, None, list(schema), "[{}]", sections)
             continue
         if not isinstance(body, dict):
             errs.add("T004", section, None, "must be a table")
@@ -214,16 +206,17 @@ def _unknown_keys(
             known = (kind.keys | _ENV_COMMON) if kind is not None else known
         for key in body:
             if key not in known:
-                close = difflib.get_close_matches(key, sorted(known), n=1)
-                errs.add(
-                    "T002",
-                    section,
-                    key,
-                    "unknown key",
-                    f"did you mean '{close[0]}'?"
-                    if close
-                    else "known keys: " + ", ".join(sorted(known)),
-                )
+                listed = "known keys: " + ", ".join(sorted(known))
+                _unknown(errs, section, key, sorted(known), "'{}'", listed)
+
+
+def _unknown(
+    errs: Errors, section: str, key: str | None, known: list[str], form: str, listed: str
+) -> None:
+    """T002 for an unknown section (``key`` None) or key, with the closest known name."""
+    close = difflib.get_close_matches(section if key is None else key, known, n=1)
+    hint = f"did you mean {form.format(close[0])}?" if close else listed
+    errs.add("T002", section, key, "unknown section" if key is None else "unknown key", hint)
 
 
 def _table(data: Mapping[str, Any], key: str) -> Mapping[str, Any]:
