@@ -109,12 +109,9 @@ def exact_evaluation(
     table = action_table(policy, observations, mdp.n_actions, deterministic)
     table = table.reshape(n_times, product.n_states, *table.shape[1:])
     ends = product.fails(wrapper.terminate_on_reject)
-    shaping = wrapper.shaping
-    pots = shaping.potentials
-    loc = np.repeat(np.asarray(pots.location, dtype=np.float64), mdp.n_states)
-    potential = loc + pots.phi_weight * product.potential if pots.phi_weight else loc
+    shaping = wrapper.shaping.on(product)  # the record the grid backend's learners read
     rewards = Rewards(
-        potential=potential,
+        potential=shaping.table(),
         accept=shaping.accept_potential,
         fail=shaping.fail_potential,
         d_max=shaping.d_max,
