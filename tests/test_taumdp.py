@@ -473,7 +473,7 @@ def brute_acceptance(task: Task, mdp: Any, q: dict[int, list[float]], pool: Any)
     names, regions = mdp.names, mdp.regions
 
     def rec(t: int, code: int, trace: list[tuple[int, int]], p: float) -> float:
-        if t == mdp.horizon:
+        if t == mdp.product.horizon:
             return p if holds(body.expr, trace, 0, names, regions) else 0.0
         a = greedy(q, t * mdp.width + code, pool)
         total = 0.0

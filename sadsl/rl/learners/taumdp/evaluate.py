@@ -108,7 +108,7 @@ def sampled_acceptance(
             j = _pick(start_cum, 0, len(starts) - 1, float(ustart[r]))
         cell = starts[j]
         code, loc = mdp.start_codes[j], delta[p.compiled.initial][cell]
-        for t in range(mdp.horizon):
+        for t in range(mdp.product.horizon):
             a = greedy(q, t * width + code if tis else code, pl, n_a)
             at = (cell * n_a + a) * n_k
             cell = succ[at + _pick(cum, at, n_k - 1, row[t])]
@@ -146,7 +146,7 @@ def exact_acceptance(
     visited = np.sort(np.fromiter(q.keys(), dtype=np.int64, count=len(q)))
     pl = pool.tolist()
     accepted = 0.0
-    for t in range(mdp.horizon):
+    for t in range(mdp.product.horizon):
         if codes.size == 0:
             break
         if codes.size > max_support:

@@ -55,16 +55,8 @@ class TauMDP:
         return self.shape.tau
 
     @property
-    def horizon(self) -> int:
-        return self.product.horizon
-
-    @property
-    def n_env_states(self) -> int:
-        return self.product.n_env_states
-
-    @property
     def base(self) -> int:
-        return self.n_env_states + 1
+        return self.product.n_env_states + 1
 
     @property
     def keep(self) -> int:
@@ -80,7 +72,7 @@ class TauMDP:
         """The history code of the first observation ``s0`` ("none" before it)."""
         code = 0
         for _ in range(self.tau - 1):
-            code = code * self.base + self.n_env_states
+            code = code * self.base + self.product.n_env_states
         return code * self.base + int(s0)
 
     @cached_property

@@ -159,7 +159,7 @@ class TauLearner:
         self.learner = HistoryQLearning(self.mdp, train, episodes, dict(rewards))
         self.episode_steps = self.mdp.steps
         self.step_uniforms = 3
-        self.horizon = self.mdp.horizon
+        self.horizon = self.mdp.product.horizon
         self.start_uniforms = len(product.starts) > 1
         self.time_in_state = bool(train.time_in_state)  # "auto" resolved by make_learner
         self._pool: NDArray[np.float64] = np.zeros(0)
