@@ -110,14 +110,9 @@ def exact_evaluation(
     table = table.reshape(n_times, product.n_states, *table.shape[1:])
     ends = product.fails(wrapper.terminate_on_reject)
     shaping = wrapper.shaping.on(product)  # the record the grid backend's learners read
-    rewards = Rewards(
-        potential=shaping.table(),
-        accept=shaping.accept_potential,
-        fail=shaping.fail_potential,
-        d_max=shaping.d_max,
-        scale=shaping.scale,
-        gamma=shaping.discount,
-        discount=shaping.discount if discount is None else float(discount),
+    rewards = Rewards.of(
+        shaping,
+        shaping.discount if discount is None else float(discount),
         terminal_timeout=wrapper.timeout == "terminate" and steps == wrapper.horizon,
     )
     result = policy_values(tables, table, ends=ends, rewards=rewards)

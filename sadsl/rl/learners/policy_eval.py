@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..rewards import Shaping
 from .tables import ProductTables
 
 __all__ = ["PolicyValues", "Rewards", "policy_values"]
@@ -61,6 +62,20 @@ class Rewards:
     gamma: float
     discount: float
     terminal_timeout: bool
+
+    @classmethod
+    def of(cls, shaping: Shaping, discount: float, terminal_timeout: bool) -> Rewards:
+        """The rewards of ``shaping`` on its product (:meth:`Shaping.on`)."""
+        return cls(
+            shaping.table(),
+            shaping.accept_potential,
+            shaping.fail_potential,
+            shaping.d_max,
+            shaping.scale,
+            shaping.discount,
+            float(discount),
+            terminal_timeout,
+        )
 
 
 @dataclass(frozen=True)
