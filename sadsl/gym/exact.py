@@ -29,9 +29,10 @@ from ..rl.envs.toytext import from_transition_table
 from ..rl.learners.policy_eval import Rewards, policy_values
 from ..rl.learners.tables import product_tables
 from ..rl.product import Product
-from .envs import FiniteMDPEnv, make_task_env
+from .envs import FiniteMDPEnv
 from .options import fail
 from .policies import Policy, action_table
+from .task_envs import make_task_env
 from .wrapper import SpecWrapper
 
 __all__ = ["ExactEvaluation", "exact_acceptance", "exact_evaluation"]
@@ -108,18 +109,10 @@ def exact_evaluation(
     table = action_table(policy, observations, mdp.n_actions, deterministic)
     table = table.reshape(n_times, product.n_states, *table.shape[1:])
     ends = product.fails(wrapper.terminate_on_reject)
-    shaping = wrapper.shaping
-    pots = shaping.potentials
-    loc = np.repeat(np.asarray(pots.location, dtype=np.float64), mdp.n_states)
-    potential = loc + pots.phi_weight * product.potential if pots.phi_weight else loc
-    rewards = Rewards(
-        potential=potential,
-        accept=shaping.accept_potential,
-        fail=shaping.fail_potential,
-        d_max=shaping.d_max,
-        scale=shaping.scale,
-        gamma=shaping.discount,
-        discount=shaping.discount if discount is None else float(discount),
+    shaping = wrapper.shaping.on(product)  # the record the grid backend's learners read
+    rewards = Rewards.of(
+        shaping,
+        shaping.discount if discount is None else float(discount),
         terminal_timeout=wrapper.timeout == "terminate" and steps == wrapper.horizon,
     )
     result = policy_values(tables, table, ends=ends, rewards=rewards)
@@ -138,7 +131,7 @@ def exact_evaluation(
 def task_discount(task: str | Path) -> float:
     """The discount of a task's ``[train]`` (the ``gamma`` of its env here)."""
     from ..rl.tasks import find_task
-    from .envs import _load
+    from .task_envs import _load
 
     return float(_load(str(find_task(task))).train.discount)
 

@@ -4,26 +4,26 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .base import Method, Potentials
+from .base import Method, Potentials, Settings
 
 if TYPE_CHECKING:
     from ...compile import CompiledSpec
-    from ..tasks import TrainConfig
 
 __all__ = ["METHOD"]
 
 
-def potentials(compiled: CompiledSpec, train: TrainConfig) -> Potentials:
+def potentials(compiled: CompiledSpec, settings: Settings) -> Potentials:
     """P = 0 everywhere."""
     import numpy as np
 
     return Potentials(np.zeros(compiled.n_locations), 0.0, 0.0, 0.0)
 
 
+#: name, label (tables, plots), summary (--help, docs), display rank
 METHOD = Method(
-    name="sparse",
-    label="sparse",
-    summary="the task reward alone: d_max on entering acceptance",
-    rank=1,
+    "sparse",
+    "sparse",
+    "the task reward alone: d_max on entering acceptance",
+    1,
     potentials=potentials,
 )

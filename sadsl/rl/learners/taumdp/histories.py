@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from ....ir import Expr
 from ....logic.robustness import robustness_bounds, robustness_signal, spec_regions
 from ....logic.tau import TauShape, tau_shape
+from ...methods.taumdp import BETA
 from ...product import Product, build_product
 from ...tasks import Task
 
@@ -54,16 +55,8 @@ class TauMDP:
         return self.shape.tau
 
     @property
-    def horizon(self) -> int:
-        return self.product.horizon
-
-    @property
-    def n_env_states(self) -> int:
-        return self.product.n_env_states
-
-    @property
     def base(self) -> int:
-        return self.n_env_states + 1
+        return self.product.n_env_states + 1
 
     @property
     def keep(self) -> int:
@@ -79,7 +72,7 @@ class TauMDP:
         """The history code of the first observation ``s0`` ("none" before it)."""
         code = 0
         for _ in range(self.tau - 1):
-            code = code * self.base + self.n_env_states
+            code = code * self.base + self.product.n_env_states
         return code * self.base + int(s0)
 
     @cached_property
@@ -131,7 +124,7 @@ def build_taumdp(task: Task, product: Product | None = None) -> TauMDP:
     regions = spec_regions(task.spec)
     rho = robustness_bounds(shape.phi, values[:-1], names, regions)
     steps = min(task.horizon, shape.T + shape.tau - 1)
-    return TauMDP(shape, float(task.train.beta), steps, product, values, names, regions, rho)
+    return TauMDP(shape, BETA.of(task.train), steps, product, values, names, regions, rho)
 
 
 def reachable_histories(mdp: TauMDP, limit: int = STATE_LIMIT) -> list[NDArray[np.int64]] | None:
