@@ -375,3 +375,22 @@ def test_a_plan_of_an_earlier_sadsl(reference: Path, tmp_path: Path) -> None:
     assert len(result.redone) == 4 and not result.skipped
     assert _curves(out) == _curves(reference)
     assert read_plan(out).tasks["reach"]  # the plan now records the fingerprints
+
+
+def test_protocol_and_fingerprint_show_each_method_constant_as_a_key() -> None:
+    """A method's constants (Lavaei's kappa, the tau-MDP's beta) are keys of their own in
+    a run's protocol and in the sweep's fingerprint, as before the methods declared them:
+    a sweep started before that change still resumes (same digest)."""
+    import dataclasses
+
+    import sadsl
+    from sadsl.experiments.run import protocol, train_fields
+
+    task = sadsl.load_task(ROOT / "specs" / "reach.toml")
+    cfg = dataclasses.replace(task.train, constants=(("beta", 7.0), ("kappa", 0.25)))
+    fields = train_fields(cfg)
+    assert "constants" not in fields
+    assert (fields["kappa"], fields["beta"]) == (0.25, 7.0)
+    shown = protocol(cfg, 10)
+    assert (shown["kappa"], shown["beta"], shown["episodes"]) == (0.25, 7.0, 10)
+    assert "constants" not in shown

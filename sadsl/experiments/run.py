@@ -45,6 +45,7 @@ __all__ = [
     "npy_parts",
     "run_dir_name",
     "train",
+    "train_fields",
     "write_run",
 ]
 
@@ -237,10 +238,18 @@ def protocol(cfg: TrainConfig, episodes: int) -> dict[str, Any]:
     """The protocol a run used, every key with its effective value (JSON): the task
     file's ``[train]`` table, its configuration and any override applied (``"auto"``
     resolved for the run's product)."""
-    out: dict[str, Any] = json.loads(json.dumps(dataclasses.asdict(cfg)))
+    out: dict[str, Any] = json.loads(json.dumps(train_fields(cfg)))
     out["episodes"] = episodes
     out["configuration"] = out.pop("name")
     out["method_episodes"] = dict(cfg.method_episodes)
+    return out
+
+
+def train_fields(cfg: TrainConfig) -> dict[str, Any]:
+    """Every field of ``cfg``, each method constant as a key of its own (``kappa``,
+    ``beta``): what a run's protocol shows and a sweep's fingerprint digests."""
+    out = dataclasses.asdict(cfg)
+    out.update(dict(out.pop("constants")))
     return out
 
 

@@ -25,6 +25,7 @@ from ...rl.tasks import PAPER_TASKS, Task, find_task
 from ...rl.tasks.located import Override
 from ...support.inputs import read_input
 from ...support.outputs import atomic_write_text
+from ..run import train_fields
 
 __all__ = [
     "FINGERPRINT_PARTS",
@@ -124,7 +125,7 @@ def task_fingerprint(task: Task) -> dict[str, str]:
     shape = (mdp.label_names, mdp.label_kinds, mdp.action_names, task.horizon)
     h.update(repr((shape, task.metric, task.region_distance)).encode())
     train = [
-        {k: v for k, v in dataclasses.asdict(cfg).items() if k not in _PLAN_KEYS}
+        {k: v for k, v in train_fields(cfg).items() if k not in _PLAN_KEYS}
         for cfg in task.configurations
     ]
     return {
