@@ -27,6 +27,7 @@ from sadsl.errors import ArgumentTypeError, ArgumentValueError, TaskError
 from sadsl.rl.envs import env_types
 from sadsl.rl.envs.gridworld import GRID_MEMORY_LIMIT, GridWorld, check_grid_size
 from sadsl.rl.methods import methods as registry
+from sadsl.rl.tasks.schema import task_schema
 from sadsl.rl.tasks.train_table import configuration_keys, train_keys
 from sadsl.schemas import schema
 from sadsl.support.values import MAX_EPISODES, MAX_HORIZON
@@ -514,22 +515,28 @@ def test_check_of_a_task_file_that_cannot_be_read(capsys: pytest.CaptureFixture[
 
 # -- the task-file schema ----------------------------------------------------------------------
 
-VALIDATOR = jsonschema.Draft202012Validator(schema("task"))
+VALIDATOR = jsonschema.Draft202012Validator(task_schema(registry()))
 
 
 def test_the_task_schema_is_valid_and_every_bundled_task_follows_it() -> None:
-    jsonschema.Draft202012Validator.check_schema(schema("task"))
+    jsonschema.Draft202012Validator.check_schema(task_schema(registry()))
     for path in SPECS.glob("*.toml"):
         VALIDATOR.validate(tomllib.loads(path.read_text()))
 
 
 def test_sadsl_schema_task(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["schema", "task"]) == 0
-    assert json.loads(capsys.readouterr().out)["$id"] == "urn:sadsl:schema:task:1"
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["$id"] == "urn:sadsl:schema:task:1"
+    assert printed == task_schema(registry())  # the shipped file and the methods' keys
+    kappa = printed["properties"]["train"]["properties"]["kappa"]
+    assert (kappa["type"], kappa["minimum"], kappa["default"]) == ("number", 0, 0.5)
+    shipped = schema("task")["properties"]["train"]["properties"]
+    assert "kappa" not in shipped and "enum" not in shipped["methods"]["items"]
 
 
 def test_the_schema_names_the_keys_the_loader_reads() -> None:
-    props = schema("task")["properties"]
+    props = task_schema(registry())["properties"]
     assert set(props["train"]["properties"]) == train_keys(registry())
     configuration = props["configurations"]["additionalProperties"]["properties"]
     assert set(configuration) == configuration_keys(registry())

@@ -122,8 +122,7 @@ def test_a_method_of_ones_own_with_its_own_constant_trains_from_a_task_file(
     n = product.n_env_states
     assert shaping.table()[n * 2] == 2.5 * 2  # location 2, any state
     record = sadsl.train(task, "lifted", seed=0, episodes=20, engine="python")
-    assert record.method == "lifted" and record.extra["protocol"]["constants"]
-    assert dict(map(tuple, record.extra["protocol"]["constants"]))["lift"] == 2.5
+    assert record.method == "lifted" and record.extra["protocol"]["lift"] == 2.5
     again = sadsl.train(task, "lifted", seed=0, episodes=20, engine="numba")
     assert again.curve == record.curve  # both engines read the same shaping
     default = parse_task(_reach_with('methods = ["lifted"]'), "t.toml")
@@ -136,6 +135,17 @@ def test_a_method_of_ones_own_with_its_own_constant_trains_from_a_task_file(
         parse_task(
             _reach_with('methods = ["lifted"]') + '\n[configurations.x]\nlift = "a"\n', "t.toml"
         )
+    # the task-file schema (sadsl schema task) knows the method and its constant too
+    import tomllib
+
+    jsonschema = pytest.importorskip("jsonschema")
+    from sadsl.rl.methods import methods
+    from sadsl.rl.tasks.schema import task_schema
+
+    validator = jsonschema.Draft202012Validator(task_schema(methods()))
+    good = tomllib.loads(_reach_with('methods = ["sparse", "lifted"]\nlift = 2.5'))
+    assert validator.is_valid(good)
+    assert not validator.is_valid(tomllib.loads(_reach_with('methods = ["lifted"]\nlift = -1')))
 
 
 def test_a_method_of_ones_own_sets_its_constant_in_gymnasium(lifted: object) -> None:

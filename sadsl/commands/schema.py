@@ -21,5 +21,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..schemas import schema_text
 
-    write_output(args.output, schema_text(args.name))
+    if args.name == "task":  # completed with the registered methods and their constants
+        from ..rl.methods import methods
+        from ..rl.tasks.schema import task_schema_text
+
+        text = task_schema_text(methods())
+    else:
+        text = schema_text(args.name)
+    write_output(args.output, text)
     return EXIT_OK
