@@ -5,18 +5,18 @@ The pipeline, one stage per subpackage::
     .sa text --syntax--> ir --checks--> compile (eta, Phi_sym, Phi, tables)
         --> render (Graphviz, heatmaps) / JSON and HOA export --> rl (grid worlds, Q-learning)
 
-Heavy stages (numpy, matplotlib, ...) are imported on first use, so ``import sadsl`` and
-``sadsl check`` stay light.
+This module is the public API and nothing else: each name is defined where its stage
+lives and re-exported here.  Heavy stages (numpy, matplotlib, ...) are imported on first
+use (PEP 562), so ``import sadsl`` and ``sadsl check`` stay light.
 """
 
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 from typing import TYPE_CHECKING, Any
 
-from .api import check, format_spec, load, parse
+from ._version import __version__
+from .checks.stages import check, format_spec, load, parse
 from .errors import (
     CompileError,
     Diagnostic,
@@ -28,20 +28,19 @@ from .errors import (
     TaskError,
 )
 from .ir import Spec
-from .notebook import run_html
+from .render import notebook as _notebook  # noqa: F401  (registers the notebook displays)
 
 if TYPE_CHECKING:
-    from .api import load_task, make_task, solve
     from .compile import CompiledSpec, compile_spec
     from .experiments.run import RunRecord, train
     from .gym.exact import exact_acceptance, exact_evaluation
     from .interop import from_hoa, to_hoa
-    from .render import plot_potential, render, save_figure, to_dot
+    from .render import draw, plot_potential, save_figure, to_dot
     from .rl.envs import FiniteMDP, finite_mdp
     from .rl.methods import method_names
+    from .rl.solving import solve
     from .rl.tasks import TrainConfig
-
-__version__ = "0.1.0"
+    from .rl.tasks.loading import load_task, make_task
 
 __all__ = [
     "CompileError",
@@ -60,6 +59,7 @@ __all__ = [
     "__version__",
     "check",
     "compile_spec",
+    "draw",
     "exact_acceptance",
     "exact_evaluation",
     "finite_mdp",
@@ -71,8 +71,6 @@ __all__ = [
     "method_names",
     "parse",
     "plot_potential",
-    "render",
-    "run_html",
     "save_figure",
     "solve",
     "to_dot",
@@ -80,19 +78,17 @@ __all__ = [
     "train",
 ]
 
-# name -> module that defines it; loaded on first attribute access (PEP 562).  Some public
-# names are also the names of subpackages (``sadsl.render`` the function, ``sadsl/render/``
-# the package); see _Package for why the function always wins.
+# name -> module that defines it; loaded on first attribute access (PEP 562)
 _LAZY = {
     "compile_spec": "sadsl.compile",
     "CompiledSpec": "sadsl.compile",
     "to_dot": "sadsl.render",
-    "render": "sadsl.render",
+    "draw": "sadsl.render",
     "plot_potential": "sadsl.render",
     "save_figure": "sadsl.render",
-    "load_task": "sadsl.api",
-    "make_task": "sadsl.api",
-    "solve": "sadsl.api",
+    "load_task": "sadsl.rl.tasks.loading",
+    "make_task": "sadsl.rl.tasks.loading",
+    "solve": "sadsl.rl.solving",
     "train": "sadsl.experiments.run",
     "RunRecord": "sadsl.experiments.run",
     "FiniteMDP": "sadsl.rl.envs",
@@ -113,22 +109,3 @@ def __getattr__(name: str) -> Any:
     value = getattr(importlib.import_module(module), name)
     globals()[name] = value
     return value
-
-
-class _Package(types.ModuleType):
-    """The ``sadsl`` module, whose public names do not depend on what was imported first.
-
-    Importing a subpackage binds it as an attribute of its parent package, so the first
-    ``import sadsl.render`` (done by ``sadsl.to_dot``, by ``from sadsl.render import ...``
-    or by sadsl itself) would replace the public function ``sadsl.render``.  This class
-    ignores exactly that binding: a public name is never replaced by a module.  The
-    subpackage stays importable (``from sadsl.render import to_dot``, ``sys.modules``).
-    """
-
-    def __setattr__(self, name: str, value: object) -> None:
-        if name in _LAZY and isinstance(value, types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

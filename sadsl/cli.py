@@ -40,7 +40,7 @@ OUT_OF_MEMORY = Diagnostic(
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from ._version import __version__
 
     parser = argparse.ArgumentParser(
         prog="sadsl",

@@ -270,7 +270,7 @@ class Spec:
         return f"<Spec {name}: {'; '.join(parts)}>"
 
     def _repr_markdown_(self) -> str:
-        """Jupyter shows the canonical source (sadsl.notebook)."""
+        """Jupyter shows the canonical source (sadsl.render.notebook)."""
         shown = show("spec", self)
         return shown if isinstance(shown, str) else repr(self)
 

@@ -50,8 +50,8 @@ def _orders() -> dict[str, list[str]]:
         "reverse": names[::-1],
         "subpackages_first": [*imports, *names],
         "subpackages_last": [*names, *imports, *names],
-        "to_dot_then_render": ["get:to_dot", "get:render"],
-        "import_render_then_render": ["import:render", "get:render", "get:to_dot"],
+        "to_dot_then_draw": ["get:to_dot", "get:draw"],
+        "import_render_then_draw": ["import:render", "get:draw", "get:to_dot"],
         "shuffled": shuffled,
     }
 
@@ -78,14 +78,16 @@ def test_import_sadsl_is_light() -> None:
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, timeout=120)
 
 
-def test_render_after_to_dot_draws(tmp_path: Path) -> None:
-    """The reported bug: ``sadsl.render`` was the subpackage once ``to_dot`` had loaded it."""
+def test_draw_after_to_dot_draws(tmp_path: Path) -> None:
+    """No public name is a subpackage's: ``sadsl.render`` is the package, ``sadsl.draw``
+    the function, whatever was imported first."""
     code = (
-        "import sys, sadsl\n"
+        "import sys, types, sadsl\n"
         "c = sadsl.compile_spec(sadsl.load('specs/sequential.sa'))\n"
         "sadsl.to_dot(c)\n"
         "import sadsl.render.dot\n"
-        f"sadsl.render(c, {str(tmp_path / 'x.dot')!r})\n"
+        "assert isinstance(sadsl.render, types.ModuleType)\n"
+        f"sadsl.draw(c, {str(tmp_path / 'x.dot')!r})\n"
     )
     done = subprocess.run(
         [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300
@@ -97,4 +99,25 @@ def test_render_after_to_dot_draws(tmp_path: Path) -> None:
 def test_unknown_names_still_raise_attribute_error() -> None:
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         sadsl.nope  # type: ignore[attr-defined]  # noqa: B018
-    assert "render" in dir(sadsl) or "render" in sadsl.__all__
+    assert "draw" in sadsl.__all__
+
+
+def test_no_public_name_is_a_subpackage_name() -> None:
+    subpackages = {p.stem if p.is_file() else p.name for p in (ROOT / "sadsl").iterdir()}
+    assert not subpackages & set(sadsl.__all__)
+
+
+def test_no_module_imports_a_facade() -> None:
+    """Only ``sadsl/__init__.py`` is a facade, and no module of the package imports it."""
+    import ast
+
+    for path in sorted((ROOT / "sadsl").rglob("*.py")):
+        rel = path.relative_to(ROOT).with_suffix("")
+        package = list(rel.parts[:-1])
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom):
+                base = package[: len(package) - node.level + 1] if node.level else []
+                target = ".".join([*base, node.module] if node.module else base)
+                assert target not in {"sadsl", "sadsl.api"}, (str(rel), node.lineno)
+            elif isinstance(node, ast.Import):
+                assert not {a.name for a in node.names} & {"sadsl", "sadsl.api"}, str(rel)

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 import sadsl
 from sadsl.compile import CompiledSpec
 from sadsl.errors import ArgumentTypeError, ArgumentValueError, CompiledFileError, SadslError
-from sadsl.render import plot_potential, render, to_dot
+from sadsl.render import draw, plot_potential, to_dot
 from sadsl.support.arguments import (
     Arg,
     arg,
@@ -201,8 +201,8 @@ TYPE_CASES: list[tuple[str, Call, str]] = [
     ),
     ("to_dot(spec)", lambda: to_dot(SEQ), "compile the spec first"),
     ("to_dot(annotate='eta')", lambda: to_dot(COMPILED, annotate="eta"), "write ('eta',)"),
-    ("render(None)", lambda: render(None, "/tmp/x.svg"), "sadsl.render: argument 'compiled'"),
-    ("render(c, None)", lambda: render(COMPILED, None), "argument 'path' must be a path"),
+    ("draw(None)", lambda: draw(None, "/tmp/x.svg"), "sadsl.draw: argument 'compiled'"),
+    ("draw(c, None)", lambda: draw(COMPILED, None), "argument 'path' must be a path"),
     (
         "plot_potential(None)",
         lambda: plot_potential(None),
@@ -258,8 +258,8 @@ VALUE_CASES: list[tuple[str, Call, str]] = [
     ),
     ("to_dot(layout)", lambda: to_dot(COMPILED, layout="huge"), "'layout' must be one of"),
     (
-        "render(dpi=0)",
-        lambda: render(COMPILED, "/tmp/x.png", dpi=0),
+        "draw(dpi=0)",
+        lambda: draw(COMPILED, "/tmp/x.png", dpi=0),
         "'dpi' must be between 1 and 2400",
     ),
     (

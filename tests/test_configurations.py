@@ -14,13 +14,13 @@ import pytest
 
 import sadsl
 from sadsl import load_task
-from sadsl.api import parse_task
 from sadsl.errors import TaskError
 from sadsl.experiments.run import train
 from sadsl.rl import build_product
 from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
 from sadsl.rl.rewards import reward_tables
 from sadsl.rl.tasks import EpsilonSchedule, LearningRate, TrainConfig
+from sadsl.rl.tasks.loading import parse_task
 
 SPECS = Path(__file__).resolve().parents[1] / "specs"
 TASKS = ("reach", "recurrence", "sequential", "branching")

@@ -29,6 +29,7 @@ from sadsl.rl.learners import (
     sampled_acceptance,
     wilson,
 )
+from sadsl.rl.tasks.loading import parse_task
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
@@ -331,7 +332,7 @@ horizon = 100
 
 def task_errors(text: str, base: Path = SPECS) -> list[tuple[str, int, str]]:
     with pytest.raises(TaskError) as info:
-        sadsl.api.parse_task(text, "bad.toml", base=base)
+        parse_task(text, "bad.toml", base=base)
     return [
         (d.code, d.span.line if d.span else 0, d.message + " / " + (d.hint or ""))
         for d in info.value.diagnostics

@@ -21,11 +21,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sadsl
-from sadsl.api import parse_task
 from sadsl.cli import main
 from sadsl.errors import ArgumentTypeError, ArgumentValueError, TaskError
 from sadsl.rl.envs import env_types
 from sadsl.rl.envs.gridworld import GRID_MEMORY_LIMIT, GridWorld, check_grid_size
+from sadsl.rl.tasks.loading import parse_task
 from sadsl.rl.tasks.train_table import CONFIGURATION_KEYS, TRAIN_KEYS
 from sadsl.schemas import schema
 from sadsl.support.values import MAX_EPISODES, MAX_HORIZON
@@ -636,7 +636,7 @@ def test_the_schema_accepts_the_learner_options() -> None:
             "argument 'mdp' must be a FiniteMDP",
         ),
         (
-            lambda: sadsl.api.parse_task(None),
+            lambda: parse_task(None),
             ArgumentTypeError,
             "parse_task: argument 'text' must be a str",
         ),

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from sadsl import load_task
-from sadsl.api import parse_task
 from sadsl.errors import NotApplicableError, TaskError
 from sadsl.experiments.run import train
 from sadsl.rl import build_product
@@ -21,6 +20,7 @@ from sadsl.rl.learners.qlearning import KernelInputs, kernel_inputs, make_engine
 from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 from sadsl.rl.tasks import EpsilonSchedule, LearningRate, TrainConfig
+from sadsl.rl.tasks.loading import parse_task
 
 SPECS = Path(__file__).resolve().parents[1] / "specs"
 

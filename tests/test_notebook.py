@@ -1,4 +1,4 @@
-"""How specs, compiled automata and run records look in notebooks (sadsl.notebook)."""
+"""How specs, compiled automata and run records look in notebooks (render/notebook.py)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 
 import sadsl
-from sadsl import notebook
+from sadsl.render import notebook
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"

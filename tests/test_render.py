@@ -29,10 +29,10 @@ from sadsl.errors import NotApplicableError
 from sadsl.render import (
     COMPACT_ABOVE,
     GraphvizMissingError,
+    draw,
     live_locations,
     plot_potential,
     pretty_guard,
-    render,
     save_figure,
     to_dot,
 )
@@ -384,10 +384,10 @@ def check_picture(path: Path) -> None:
 def test_render_automaton(tmp_path: Path, spec: str, fmt: str) -> None:
     need_dot()
     c = compiled_of(SPECS / spec)
-    out = render(c, tmp_path / f"a.{fmt}", annotate=("eta", "phi_sym"))
+    out = draw(c, tmp_path / f"a.{fmt}", annotate=("eta", "phi_sym"))
     assert out == tmp_path / f"a.{fmt}"
     check_picture(out)
-    again = render(c, tmp_path / f"b.{fmt}", annotate=("eta", "phi_sym"))
+    again = draw(c, tmp_path / f"b.{fmt}", annotate=("eta", "phi_sym"))
     assert out.read_bytes() == again.read_bytes()  # byte-stable
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"a.{fmt}", f"b.{fmt}"]  # atomic
 
@@ -396,31 +396,31 @@ def test_png_automata_are_print_resolution(tmp_path: Path) -> None:
     need_dot()
     c = compiled_of(SPECS / "sequential.sa")
     annotate = ("eta", "phi_sym")
-    w96, h96 = png_size(render(c, tmp_path / "a.png", annotate=annotate, dpi=96).read_bytes())
-    w, h = png_size(render(c, tmp_path / "b.png", annotate=annotate).read_bytes())
+    w96, h96 = png_size(draw(c, tmp_path / "a.png", annotate=annotate, dpi=96).read_bytes())
+    w, h = png_size(draw(c, tmp_path / "b.png", annotate=annotate).read_bytes())
     assert PNG_DPI == 300
     assert abs(w / w96 - 300 / 96) < 0.02 and abs(h / h96 - 300 / 96) < 0.05
     assert w >= 2000  # the sequential automaton was 796 px wide at Graphviz's 96 dpi
-    again = render(c, tmp_path / "c.png", annotate=annotate)
+    again = draw(c, tmp_path / "c.png", annotate=annotate)
     assert again.read_bytes() == (tmp_path / "b.png").read_bytes()  # byte-stable
-    svg = render(c, tmp_path / "a.svg", annotate=annotate).read_bytes()
-    assert render(c, tmp_path / "b.svg", annotate=annotate, dpi=96).read_bytes() == svg
+    svg = draw(c, tmp_path / "a.svg", annotate=annotate).read_bytes()
+    assert draw(c, tmp_path / "b.svg", annotate=annotate, dpi=96).read_bytes() == svg
     assert (tmp_path / "b.svg").read_text().count("dpi") == 0
 
 
 def test_render_dot_needs_no_graphviz(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("PATH", str(tmp_path / "nothing"))
     c = compiled_of(SPECS / "sequential.sa")
-    out = render(c, tmp_path / "a.dot")
+    out = draw(c, tmp_path / "a.dot")
     assert out.read_text(encoding="utf-8") == to_dot(c)
     with pytest.raises(GraphvizMissingError) as info:
-        render(c, tmp_path / "a.svg")
+        draw(c, tmp_path / "a.svg")
     assert info.value.dot_path == tmp_path / "a.dot"
     assert info.value.diagnostics[0].code == "E702"
     assert "apt-get install graphviz" in str(info.value)
     assert not (tmp_path / "a.svg").exists()
     with pytest.raises(ValueError, match=r"drawn as \.dot, \.svg, \.png or \.pdf"):
-        render(c, tmp_path / "a.jpg")
+        draw(c, tmp_path / "a.jpg")
 
 
 # -- heatmaps --------------------------------------------------------------------------------

@@ -322,8 +322,8 @@ def test_engines_are_bit_identical_with_bootstrapped_timeouts() -> None:
 
 
 def test_bootstrapped_timeout_needs_timeless_states() -> None:
-    from sadsl.api import parse_task
     from sadsl.errors import TaskError
+    from sadsl.rl.tasks.loading import parse_task
 
     text = (SPECS / "reach.toml").read_text().replace("[train]", '[train]\ntimeout = "bootstrap"')
     with pytest.raises(TaskError, match="needs time_in_state = false"):

@@ -8,9 +8,9 @@ import pytest
 from gridtasks import grid_of
 
 from sadsl import load_task
-from sadsl.api import parse_task
 from sadsl.errors import TaskError
 from sadsl.rl import build_product
+from sadsl.rl.tasks.loading import parse_task
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"

@@ -21,7 +21,6 @@ from strategies import trace_holds
 
 import sadsl
 from sadsl import load_task
-from sadsl.api import parse_task
 from sadsl.errors import NotApplicableError
 from sadsl.experiments.run import CURVE_COLUMNS, RunRecord, checkpoints, train
 from sadsl.ir import (
@@ -64,6 +63,7 @@ from sadsl.rl.learners.taumdp import (
 from sadsl.rl.learners.taumdp import greedy as _greedy
 from sadsl.rl.learners.taumdp import learner as tau_learner
 from sadsl.rl.tasks import Task
+from sadsl.rl.tasks.loading import parse_task
 
 
 def tau_shape(task: Task) -> Any:

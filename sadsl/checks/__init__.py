@@ -21,7 +21,7 @@ from .base import MAX_NUMBER
 from .imported import HoaReader, ImportChecks
 from .names import name_diagnostics
 
-__all__ = ["MAX_NUMBER", "Analysis", "analyse", "check", "checked_automaton"]
+__all__ = ["MAX_NUMBER", "Analysis", "analyse", "checked_automaton"]
 
 
 @dataclass(frozen=True)
@@ -115,11 +115,6 @@ def _order(d: Diagnostic) -> tuple[int, int, int]:
     if d.span is None:
         return (1 << 30, 0, 0)
     return (d.span.line, d.span.column, 0 if d.severity == "error" else 1)
-
-
-def check(spec: Spec) -> tuple[Diagnostic, ...]:
-    """All diagnostics (errors and warnings) of ``spec``."""
-    return analyse(spec).diagnostics
 
 
 def checked_automaton(spec: Spec) -> SymbolicAutomaton:

@@ -149,7 +149,7 @@ def task_path(name_or_path: str) -> Path:
 
 def load_spec(path: str, *, check: bool = True) -> Spec:
     """Parse (and check) a spec file; SadslError propagates to the CLI's handler."""
-    from ..api import parse
+    from ..checks.stages import parse
 
     return parse(read_spec_text(path), path, check=check)
 
@@ -226,7 +226,7 @@ def load_task_args(
     """The task of ``args.task`` with ``--set`` (and the ``shorthands``: attribute ->
     (option, SECTION.KEY), e.g. ``{"horizon": ("--horizon", "env.horizon")}``) applied;
     its warnings are printed on stderr."""
-    from ..api import load_task
+    from ..rl.tasks.loading import load_task
     from ..errors import render_diagnostic
 
     given = [parse_override(t) for t in getattr(args, "overrides", [])]

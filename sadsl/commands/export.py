@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if not (args.spec.endswith(".toml") or bundled):  # a spec (a device is refused: I001)
         spec = load_spec(args.spec)
     else:  # a task file or a bundled task: its spec
-        from ..api import load
+        from ..checks.stages import load
         from ..rl.tasks import read_task
 
         spec = read_task(task_path(args.spec), load).spec

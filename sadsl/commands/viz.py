@@ -176,7 +176,7 @@ def _task_cells(
     (``at``, completed with the start state's)."""
     import numpy as np
 
-    from ..api import load_task
+    from ..rl.tasks.loading import load_task
     from ..render.plane import plane_axes
     from ..rl.tasks import label_problems
 
@@ -202,14 +202,14 @@ def _task_cells(
 
 
 def _automaton(args: argparse.Namespace, compiled: CompiledSpec) -> int:
-    from ..render import render, to_dot
+    from ..render import draw, to_dot
 
     annotate = _names(args.annotate)
     if args.output in (None, "-"):
         sys.stdout.write(to_dot(compiled, annotate=annotate, layout=args.layout))
     else:
         announce_directory(args.output)
-        render(compiled, args.output, annotate=annotate, layout=args.layout)
+        draw(compiled, args.output, annotate=annotate, layout=args.layout)
     return EXIT_OK
 
 

@@ -124,7 +124,7 @@ class CompiledSpec:
 
     def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, str]:
         """Jupyter shows the automaton as SVG, or a text listing without ``dot``
-        (sadsl.notebook)."""
+        (sadsl.render.notebook)."""
         shown = show("compiled", self)
         return shown if isinstance(shown, dict) else {"text/plain": repr(self)}
 

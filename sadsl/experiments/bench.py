@@ -17,7 +17,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..api import load_task
 from ..compile import compile_spec
 from ..rl.learners import TIE_POOL, kernel_inputs, make_engine, product_tables, solve_product
 from ..rl.learners.dense import dense_exact_acceptance
@@ -25,6 +24,7 @@ from ..rl.learners.evaluate import Evaluator, greedy_caches
 from ..rl.product import build_product
 from ..rl.rewards import reward_tables
 from ..rl.tasks import Task
+from ..rl.tasks.loading import load_task
 from .measure import one_run, whole_sweep
 
 __all__ = ["AUTHORS_STEPS_PER_SECOND", "bench"]

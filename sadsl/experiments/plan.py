@@ -69,7 +69,7 @@ class Job:
 
     def load(self) -> Task:
         """The job's task: its file with the job's overrides applied."""
-        from ..api import load_task
+        from ..rl.tasks.loading import load_task
 
         return load_task(self.task_path, self.override_list())
 
@@ -137,7 +137,7 @@ def task_fingerprint(task: Task) -> dict[str, str]:
 
 def job_fingerprint(job: Job, task: Mapping[str, str]) -> dict[str, Any]:
     """The fingerprint a finished run records in its ``run.json``."""
-    from .. import __version__
+    from .._version import __version__
 
     return {**task, "engine": job.engine, "sadsl": __version__, "episodes": job.episodes}
 
@@ -186,7 +186,7 @@ def plan_jobs(
     ``[configurations.NAME]``, or the requested ones it has) x (requested and applicable)
     method x seed (each task's first ``max_seeds`` seeds, when given).  ``overrides``
     (``--set``) change keys of every task file, validated as the file is."""
-    from ..api import load_task
+    from ..rl.tasks.loading import load_task
 
     scale = check_scale(episodes_scale)
     encoded = (
@@ -261,7 +261,7 @@ class Plan:
 
 
 def _version() -> str:
-    from .. import __version__
+    from .._version import __version__
 
     return __version__
 

@@ -33,9 +33,9 @@ from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils import RecordConstructorArgs
 from numpy.typing import NDArray
 
-from ..api import load_task
 from ..rl.envs import FiniteMDP, GridWorld
 from ..rl.tasks import Task, find_task
+from ..rl.tasks.loading import load_task
 from .options import (
     check_gamma,
     check_observe_time,

@@ -34,7 +34,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 
-from ..api import load
+from ..checks.stages import load
 from ..compile import CompiledSpec, compile_spec
 from ..ir import Spec
 from .options import (

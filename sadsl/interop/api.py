@@ -54,7 +54,7 @@ def to_hoa(
     """HOA v1 text of a compiled spec (or a checked automaton): see docs/interop.md.
     ``plain``: without the ``sadsl-vars`` and ``sadsl-regions`` headers, for parsers that
     reject headers they do not know (hoa-utils 0.1.0 does)."""
-    from .. import __version__
+    from .._version import __version__
     from .hoa_write import write_hoa
 
     if isinstance(compiled, SymbolicAutomaton):
@@ -104,7 +104,7 @@ def from_hoa(
     explicit automaton.  Raises SpecError listing every error (those of the HOA text too), or
     SpecSyntaxError when the declarations or a predicate is not valid ``.sa`` text.
     """
-    from ..api import parse
+    from ..checks.stages import parse
 
     binds = ", ".join(
         f"{format_name(ap)} = ({p if isinstance(p, str) else format_expr(p)})"

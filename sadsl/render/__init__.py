@@ -1,25 +1,38 @@
-"""Pictures of compiled specs: Graphviz automata (``to_dot``, ``render``) and Phi heatmaps."""
+"""Pictures of compiled specs: Graphviz automata (``to_dot``, ``draw``), Phi heatmaps, and
+the notebook displays (:mod:`sadsl.render.notebook`).
 
-from .dot import (
-    ANNOTATIONS,
-    COMPACT_ABOVE,
-    DOT_FORMATS,
-    PNG_DPI,
-    GraphvizError,
-    GraphvizMissingError,
-    Layout,
-    render,
-    to_dot,
-)
-from .heatmap import (
-    FIGURE_FORMATS,
-    MatplotlibMissingError,
-    grid_axes,
-    live_locations,
-    plot_potential,
-    save_figure,
-)
-from .labels import pretty_guard
+Importing this package registers the notebook displays and loads nothing heavy; the
+drawing modules (numpy, Graphviz, matplotlib) load on first use (PEP 562).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from .notebook import compiled_bundle, compiled_text, run_html, spec_markdown
+
+if TYPE_CHECKING:
+    from .dot import (
+        ANNOTATIONS,
+        COMPACT_ABOVE,
+        DOT_FORMATS,
+        PNG_DPI,
+        GraphvizError,
+        GraphvizMissingError,
+        Layout,
+        draw,
+        to_dot,
+    )
+    from .heatmap import (
+        FIGURE_FORMATS,
+        MatplotlibMissingError,
+        grid_axes,
+        live_locations,
+        plot_potential,
+        save_figure,
+    )
+    from .labels import pretty_guard
 
 __all__ = [
     "ANNOTATIONS",
@@ -31,11 +44,35 @@ __all__ = [
     "GraphvizMissingError",
     "Layout",
     "MatplotlibMissingError",
+    "compiled_bundle",
+    "compiled_text",
+    "draw",
     "grid_axes",
     "live_locations",
     "plot_potential",
     "pretty_guard",
-    "render",
+    "run_html",
     "save_figure",
+    "spec_markdown",
     "to_dot",
 ]
+
+_DOT = "ANNOTATIONS COMPACT_ABOVE DOT_FORMATS PNG_DPI GraphvizError GraphvizMissingError"
+_DOT += " Layout draw to_dot"
+_HEATMAP = "FIGURE_FORMATS MatplotlibMissingError grid_axes live_locations plot_potential"
+_HEATMAP += " save_figure"
+# name -> module that defines it, loaded on first attribute access
+_LAZY = {
+    **dict.fromkeys(_DOT.split(), "sadsl.render.dot"),
+    **dict.fromkeys(_HEATMAP.split(), "sadsl.render.heatmap"),
+    "pretty_guard": "sadsl.render.labels",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sadsl.render' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value

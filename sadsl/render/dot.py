@@ -34,14 +34,14 @@ __all__ = [
     "GraphvizError",
     "GraphvizMissingError",
     "Layout",
+    "draw",
     "pretty_guard",
-    "render",
     "to_dot",
 ]
 
 #: What ``annotate`` may ask for: eta per location, Phi_sym per edge.
 ANNOTATIONS = ("eta", "phi_sym")
-#: Output suffixes :func:`render` understands.
+#: Output suffixes :func:`draw` understands.
 DOT_FORMATS = ("dot", "svg", "png", "pdf")
 #: The resolution of PNG automata (dots per inch): print quality.
 PNG_DPI = 300
@@ -309,7 +309,7 @@ def _run_dot(text: str, fmt: str) -> bytes:
     return _fixed_pdf_date(data) if fmt == "pdf" else data
 
 
-def render(
+def draw(
     compiled: CompiledSpec,
     path: str | Path,
     *,
@@ -323,7 +323,7 @@ def render(
     to ``path`` (suffix ``.dot``) and :class:`GraphvizMissingError` is raised.  ``dpi``:
     the resolution of png output (default :data:`PNG_DPI`, 300).
     """
-    where = "sadsl.render"
+    where = "sadsl.draw"
     check_instance(arg(where, "compiled"), compiled, CompiledSpec, "a CompiledSpec", _COMPILE)
     target = check_path(arg(where, "path"), path)
     dpi = check_number(arg(where, "dpi"), dpi, lo=1, hi=2400, integer=True)

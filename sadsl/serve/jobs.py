@@ -56,12 +56,12 @@ def _compiled(payload: JSON, spec: Spec) -> tuple[CompiledSpec, Task | None]:
 def view(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
     """The automaton as ``sadsl viz --annotate eta,phi_sym`` draws it (SVG), its locations
     with eta, and for a task p* and the training choices."""
-    from ..render import render
+    from ..render import draw
 
     spec = parse_spec(payload)
     compiled, task = _compiled(payload, spec)
     with tempfile.TemporaryDirectory(prefix="sadsl-serve-") as tmp:
-        path = render(compiled, Path(tmp) / "automaton.svg", annotate=("eta", "phi_sym"))
+        path = draw(compiled, Path(tmp) / "automaton.svg", annotate=("eta", "phi_sym"))
         svg = path.read_text(encoding="utf-8")
     out: JSON = {
         "ok": True,
@@ -79,9 +79,9 @@ def view(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
 def _task_info(task: Task) -> JSON:
     import time
 
-    from ..api import solve
     from ..rl.methods import method_names
     from ..rl.product import build_product
+    from ..rl.solving import solve
 
     t0 = time.perf_counter()
     solution = solve(task)
@@ -122,7 +122,7 @@ def export(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
     F.json``, ``sadsl viz -o F.dot`` / ``F.svg``, ``sadsl export -o F.hoa``."""
     from ..compile import compile_spec
     from ..interop import to_hoa
-    from ..render import render
+    from ..render import draw
 
     fmt_ = payload["format"]
     if fmt_ not in EXPORTS:
@@ -136,7 +136,7 @@ def export(payload: JSON, _emit: Callable[[JSON], None]) -> JSON:
         elif fmt_ == "hoa":
             target.write_text(to_hoa(compile_spec(spec, dense=False)), encoding="utf-8")
         else:
-            render(compile_spec(spec), target)
+            draw(compile_spec(spec), target)
         data = target.read_bytes()
     return {"ok": True, "filename": target.name, "data": data}
 

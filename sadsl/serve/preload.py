@@ -10,7 +10,7 @@ from ..checks import analyse
 from ..compile import compile_spec
 from ..experiments import run
 from ..interop import to_hoa
-from ..render import render
+from ..render import draw
 from ..rl import tasks
 from ..syntax import format_source, parse
 from . import heat, jobs, training
@@ -22,4 +22,4 @@ _WARM = "spec warm\nvar x : int [0, 3]\nregion A = x >= 2\nformula F A\n"
 analyse(parse(_WARM, "<warm-up>"))
 compile_spec(parse(_WARM, "<warm-up>"))
 format_source(_WARM, "<warm-up>")
-_LOADED = (run, to_hoa, render, tasks, heat, jobs, training)
+_LOADED = (run, to_hoa, draw, tasks, heat, jobs, training)

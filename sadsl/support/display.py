@@ -1,8 +1,8 @@
-"""Notebook displays, registered from above: lower layers ask, :mod:`sadsl.notebook` answers.
+"""Notebook displays, registered from above: lower layers ask, ``render.notebook`` answers.
 
 ``Spec`` (in ``ir``) and ``CompiledSpec`` (in ``compile``) may not import the printer or
 Graphviz, which live above them; their ``_repr_*_`` methods call :func:`show`, and
-:mod:`sadsl.notebook` (imported by ``import sadsl``) registers the functions that print
+:mod:`sadsl.render.notebook` (imported by ``import sadsl``) registers the functions that print
 and draw.  Without a registered display :func:`show` returns None and the plain ``repr``
 is used.
 

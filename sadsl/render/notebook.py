@@ -23,18 +23,18 @@ import sys
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from .support.display import register
+from ..support.display import register
 
 if TYPE_CHECKING:
-    from .compile import CompiledSpec
-    from .ir import Spec
+    from ..compile import CompiledSpec
+    from ..ir import Spec
 
 __all__ = ["compiled_bundle", "compiled_text", "run_html", "spec_markdown"]
 
 
 def spec_markdown(spec: Spec) -> str:
     """The canonical source of ``spec`` as a Markdown code block."""
-    from .syntax import format_spec
+    from ..syntax import format_spec
 
     return "```\n" + format_spec(spec).rstrip("\n") + "\n```"
 
@@ -63,7 +63,7 @@ def compiled_bundle(compiled: CompiledSpec) -> dict[str, str]:
         return {"text/plain": text}
     import graphviz
 
-    from .render import to_dot
+    from .dot import to_dot
 
     try:
         svg = graphviz.Source(to_dot(compiled)).pipe(format="svg").decode("utf-8")
