@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
+import unicodedata
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Literal, NamedTuple, Self
 
-from .support.text import visible
-
 __all__ = [
+    "CONTROL_CATEGORIES",
     "ArgumentTypeError",
     "ArgumentValueError",
     "ClaimsError",
@@ -31,9 +31,29 @@ __all__ = [
     "diagnostics_to_json",
     "render_diagnostic",
     "render_diagnostics",
+    "visible",
 ]
 
 Severity = Literal["error", "warning", "note"]
+
+#: The Unicode categories a name or a message line may not hold (sadsl/support/text.py):
+#: control characters and the line and paragraph separators.
+CONTROL_CATEGORIES = ("Cc", "Zl", "Zp")
+
+
+def visible(text: str, keep: str = "\n") -> str:
+    """``text`` with each control character but those in ``keep`` (the line break)
+    written as an escape, so that a name holding ESC cannot drive the terminal.
+
+    >>> visible("x\\x1b[31m")
+    'x\\\\x1b[31m'
+    """
+    if text.isprintable():
+        return text
+    return "".join(
+        repr(ch)[1:-1] if ch not in keep and unicodedata.category(ch) in CONTROL_CATEGORIES else ch
+        for ch in text
+    )
 
 
 @dataclass(frozen=True, eq=False)

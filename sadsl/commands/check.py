@@ -94,8 +94,8 @@ def _run(args: argparse.Namespace) -> int:
 def task_diagnostics(path: str) -> tuple[Diagnostic, ...]:
     """Every problem of a task file: its keys, the spec it names (its warnings too), the
     environment, and the product (a start that already accepts, tables too large)."""
-    from ..checks.stages import load
     from ..checks import analyse
+    from ..checks.stages import load
     from ..rl.product import build_product
     from ..rl.tasks import read_task
 

@@ -105,7 +105,7 @@ def formula_limits(args: argparse.Namespace) -> Iterator[None]:
 def err(text: str) -> None:
     """Print a message to stderr, control characters escaped (a file name holding ESC
     must not drive the terminal; tabs stay, for the carets under a source line)."""
-    from ..support.text import visible
+    from ..errors import visible
 
     print(visible(text, keep="\n\t"), file=sys.stderr)
 
@@ -226,8 +226,8 @@ def load_task_args(
     """The task of ``args.task`` with ``--set`` (and the ``shorthands``: attribute ->
     (option, SECTION.KEY), e.g. ``{"horizon": ("--horizon", "env.horizon")}``) applied;
     its warnings are printed on stderr."""
-    from ..rl.tasks.loading import load_task
     from ..errors import render_diagnostic
+    from ..rl.tasks.loading import load_task
 
     given = [parse_override(t) for t in getattr(args, "overrides", [])]
     for attr, (option, key) in (shorthands or {}).items():

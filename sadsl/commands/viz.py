@@ -176,9 +176,9 @@ def _task_cells(
     (``at``, completed with the start state's)."""
     import numpy as np
 
-    from ..rl.tasks.loading import load_task
     from ..render.plane import plane_axes
     from ..rl.tasks import label_problems
+    from ..rl.tasks.loading import load_task
 
     task = load_task(task_path(path))
     problems = label_problems(compiled, task.mdp)
