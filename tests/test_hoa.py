@@ -20,10 +20,10 @@ from hypothesis import strategies as st
 
 import sadsl
 from sadsl.checks import analyse
+from sadsl.checks.hoa.labels import label_region
+from sadsl.checks.hoa.read import read_graph
 from sadsl.cli import main
 from sadsl.errors import SpecSyntaxError
-from sadsl.interop.hoa_format import read_graph
-from sadsl.interop.hoa_labels import label_region
 from sadsl.ir import AutomatonImport
 from sadsl.regions import Region, Space, atom, contains, region_of
 from sadsl.syntax import parse

@@ -21,13 +21,13 @@ from strategies import NAMES, predicates
 
 import sadsl
 from sadsl.checks import analyse
+from sadsl.checks.hoa.labels import label_region
+from sadsl.checks.hoa.read import read_graph
 from sadsl.cli import main
 from sadsl.compile import CompiledSpec, compile_automaton
 from sadsl.errors import SpecError, SpecSyntaxError
 from sadsl.interop import from_hoa, import_stub, to_hoa
 from sadsl.interop.hoa_atoms import atom_exprs, letters
-from sadsl.interop.hoa_format import read_graph
-from sadsl.interop.hoa_labels import label_region
 from sadsl.ir import AutomatonImport, Binding, Spec
 from sadsl.regions import Region, contains, region_of, witness
 from sadsl.symbolic import SymbolicAutomaton

@@ -2,7 +2,7 @@
 
 The predicates bound to the atomic propositions are checked like guards (names, no temporal
 operators, constants).  The file is read relative to the spec file (H101 at the path when it
-cannot be read), parsed and checked by :mod:`sadsl.interop` (H0xx in the HOA file, H1xx for
+cannot be read), parsed and checked by :mod:`sadsl.checks.hoa` (H0xx in the HOA file, H1xx for
 what the bindings make of it), and becomes the checked symbolic automaton.
 """
 
@@ -79,9 +79,9 @@ class ImportChecks(FormulaChecks):
                 "the path is relative to the spec file's directory",
             )
             return None
-        from ..interop.hoa_bind import bind_graph
-        from ..interop.hoa_format import read_graph
         from ..syntax.hoa import parse_hoa
+        from .hoa.bind import bind_graph
+        from .hoa.read import read_graph
 
         try:
             graph = read_graph(parse_hoa(text, name))

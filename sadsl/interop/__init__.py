@@ -3,8 +3,9 @@
 ``to_hoa(compiled)`` writes a compiled spec as a deterministic, complete Büchi automaton;
 ``from_hoa(text, bindings, declarations)`` reads one back as a spec, every atomic proposition
 bound to a predicate (docs/interop.md).  Inside a ``.sa`` file the same import is written
-``automaton from "FILE.hoa" with a = PREDICATE, ...``.  Loaded lazily: ``import sadsl`` does
-not read these modules.
+``automaton from "FILE.hoa" with a = PREDICATE, ...``; reading and checking the HOA file is
+a front-end check (:mod:`sadsl.checks.hoa`), so this package only sits above it.  Loaded
+lazily: ``import sadsl`` does not read these modules.
 """
 
 from __future__ import annotations
@@ -13,14 +14,14 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .api import expand_import, from_hoa, import_stub, to_hoa
+    from .hoa import expand_import, from_hoa, import_stub, to_hoa
 
 __all__ = ["expand_import", "from_hoa", "import_stub", "to_hoa"]
 
 
 def __getattr__(name: str) -> Any:
     if name in __all__:
-        value = getattr(importlib.import_module("sadsl.interop.api"), name)
+        value = getattr(importlib.import_module("sadsl.interop.hoa"), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'sadsl.interop' has no attribute {name!r}")

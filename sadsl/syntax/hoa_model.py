@@ -2,7 +2,7 @@
 
 This is what :func:`sadsl.syntax.hoa.parse_hoa` builds, one node per grammar rule
 (grammar/hoa.lark), with source spans; nothing is validated here.  The rules of the format
-(one ``Acceptance:``, state numbers in range, ...) are checked by :mod:`sadsl.interop.hoa_format`.
+(one ``Acceptance:``, state numbers in range, ...) are checked by :mod:`sadsl.checks.hoa.read`.
 """
 
 from __future__ import annotations

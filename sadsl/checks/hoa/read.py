@@ -14,9 +14,9 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 
-from ..errors import Diagnostic, SourceFile, Span, SpecError
-from ..support.text import name_problem
-from ..syntax.hoa_model import (
+from ...errors import Diagnostic, SourceFile, Span, SpecError
+from ...support.text import name_problem
+from ...syntax.hoa_model import (
     AccAnd,
     AccConst,
     Acceptance,
@@ -33,8 +33,8 @@ from ..syntax.hoa_model import (
     HoaProperties,
     HoaStart,
 )
-from ..syntax.printer import format_name
-from .hoa_rules import AcceptanceKind, HoaGraph, LabelRules, Transition
+from ...syntax.printer import format_name
+from .rules import AcceptanceKind, HoaGraph, LabelRules, Transition
 
 __all__ = ["AcceptanceKind", "HoaGraph", "Transition", "acc_text", "read_graph", "unquote"]
 

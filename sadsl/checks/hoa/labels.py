@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from ..errors import Span
-from ..ir import And, BoolConst, CmpOp, Compare, Expr, Not, Or
-from ..regions import Region, RegionTooComplex, Space
-from ..syntax.hoa_model import Label, LabelAlias, LabelAnd, LabelAP, LabelConst, LabelNot, LabelOr
-from .hoa_rules import HoaGraph
+from ...errors import Span
+from ...ir import And, BoolConst, CmpOp, Compare, Expr, Not, Or
+from ...regions import Region, RegionTooComplex, Space
+from ...syntax.hoa_model import Label, LabelAlias, LabelAnd, LabelAP, LabelConst, LabelNot, LabelOr
+from .rules import HoaGraph
 
 _COMPLEMENT: dict[CmpOp, CmpOp] = {
     "<": ">=",

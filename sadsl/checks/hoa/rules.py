@@ -1,6 +1,6 @@
 """The body rules of the HOA format: aliases, state numbers, labels, edges (H013-H022).
 
-:class:`LabelRules` is the base of the reader in :mod:`sadsl.interop.hoa_format`; it also
+:class:`LabelRules` is the base of the reader in :mod:`sadsl.checks.hoa.read`; it also
 defines the checked result, :class:`HoaGraph`, and its :class:`Transition` records.
 """
 
@@ -10,8 +10,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ..errors import Diagnostic, SourceFile, Span
-from ..syntax.hoa_model import (
+from ...errors import Diagnostic, SourceFile, Span
+from ...syntax.hoa_model import (
     HeaderItem,
     HoaAlias,
     HoaAutomaton,
@@ -45,7 +45,7 @@ class Transition:
 
 @dataclass(frozen=True)
 class HoaGraph:
-    """One HOA automaton within the subset sadsl reads (see :mod:`sadsl.interop.hoa_format`)."""
+    """One HOA automaton within the subset sadsl reads (see :mod:`sadsl.checks.hoa.read`)."""
 
     name: str | None
     aps: tuple[str, ...]

@@ -19,14 +19,14 @@ from __future__ import annotations
 import difflib
 from collections.abc import Mapping, Sequence
 
-from ..errors import Diagnostic, Span
-from ..ir import Binding, Expr, Or
-from ..regions import Region, Space, contains, witness
-from ..support.text import name_problem
-from ..symbolic import SymbolicAutomaton, SymbolicEdge, format_point
-from .hoa_labels import LabelTooComplex, alias_guards, label_expr, label_regions
-from .hoa_rules import HoaGraph, Transition
-from .hoa_terminal import accepting_states, reachable, terminal_problems
+from ...errors import Diagnostic, Span
+from ...ir import Binding, Expr, Or
+from ...regions import Region, Space, contains, witness
+from ...support.text import name_problem
+from ...symbolic import SymbolicAutomaton, SymbolicEdge, format_point
+from .labels import LabelTooComplex, alias_guards, label_expr, label_regions
+from .rules import HoaGraph, Transition
+from .terminal import accepting_states, reachable, terminal_problems
 
 __all__ = ["bind_graph", "location_names"]
 

@@ -141,9 +141,9 @@ def import_stub(text: str, path: str) -> str:
     Without those headers the stub says what to fill in, in comments, above a ``TODO``
     line that fails ``sadsl check`` with one error until it is done.
     """
+    from ..checks.hoa.read import unquote
     from ..syntax.hoa import parse_hoa
     from ..syntax.hoa_model import HoaAP, HoaOther
-    from .hoa_format import unquote
 
     auto = parse_hoa(text, path).automata[0]
     lines: list[str] = []

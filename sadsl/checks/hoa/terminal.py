@@ -1,6 +1,6 @@
 """When Büchi acceptance is terminal acceptance: the accepting states and the problems (H107, H108).
 
-See :mod:`sadsl.interop.hoa_bind` for the reasoning.  ``live`` lists the transitions whose
+See :mod:`sadsl.checks.hoa.bind` for the reasoning.  ``live`` lists the transitions whose
 region is non-empty, each with its region.  Every pass is linear in the transitions (a
 worklist, one depth-first search, strongly connected components): the 20,001-state chain
 that ``sadsl export`` writes for a 10,000-location spec reads back in seconds.
@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..errors import Diagnostic
-from ..regions import Region, Space, contains, witness
-from ..symbolic import format_point
-from .hoa_rules import HoaGraph, Transition
+from ...errors import Diagnostic
+from ...regions import Region, Space, contains, witness
+from ...symbolic import format_point
+from .rules import HoaGraph, Transition
 
 __all__ = ["accepting_states", "reachable", "terminal_problems"]
 
