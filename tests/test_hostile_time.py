@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 
 import sadsl
-from sadsl.boxes import Interval, _subtract_sweep, meet_sweep
 from sadsl.errors import SpecError
 from sadsl.regions import Region, Space
+from sadsl.regions._boxes import Interval, _subtract_sweep, meet_sweep
 
 INTERVALS = 2000
 

@@ -11,14 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import eval_pred
 
-import sadsl.regions as regions_module
+import sadsl.regions.algebra as regions_module
 from sadsl.ir import CMP_OPS, And, BoolConst, Compare, Expr, Implies, Not, Or
 from sadsl.regions import (
     Interval,
     Region,
     Space,
     VarDomain,
-    _subtract_many,
     atom,
     contains,
     enumerate_points,
@@ -28,6 +27,7 @@ from sadsl.regions import (
     vpd,
     witness,
 )
+from sadsl.regions._boxes import _subtract_many
 from sadsl.syntax import parse
 
 GRID = Space.of([("x", "int", 0, 4), ("y", "int", -1, 2)])

@@ -1,7 +1,7 @@
 """Boxes: products of intervals, and the kernels of the region algebra over them.
 
 A box has one :class:`Interval` per declared variable; int intervals are closed integer
-ranges, real intervals keep open or closed ends.  :mod:`sadsl.regions` builds regions
+ranges, real intervals keep open or closed ends.  :mod:`sadsl.regions.algebra` builds regions
 (finite unions of boxes) and the public algebra on these kernels.  Numbers are ``int``
 or :class:`fractions.Fraction`, never floats.
 

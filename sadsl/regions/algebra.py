@@ -2,9 +2,9 @@
 
 A predicate denotes a *region*: a finite union of boxes, each box a product of one
 interval per declared variable, already intersected with the variable's domain (the
-box kernels are in :mod:`sadsl.boxes`).  The
-algebra is exact: int intervals are closed integer ranges; real intervals keep open or
-closed ends.  Numbers are ``int`` or :class:`fractions.Fraction`, never floats.
+box kernels are private to this package, in ``_boxes.py``).  The algebra is exact: int
+intervals are closed integer ranges; real intervals keep open or closed ends.  Numbers are
+``int`` or :class:`fractions.Fraction`, never floats.
 
 >>> space = Space.of([("x", "int", 0, 5), ("y", "int", 0, 5)])
 >>> a = atom(space, "x", ">=", 4) & atom(space, "y", ">=", 4)
@@ -23,7 +23,19 @@ from fractions import Fraction
 from functools import cached_property
 from typing import Literal, TypeAlias
 
-from .boxes import (
+from ..ir import (
+    And,
+    BoolConst,
+    CmpOp,
+    Compare,
+    Expr,
+    Implies,
+    Not,
+    Or,
+    RegionRef,
+    var_op,
+)
+from ._boxes import (
     _SEQUENTIAL_WORK,
     MAX_BOXES,
     Box,
@@ -35,18 +47,6 @@ from .boxes import (
     _simplify,
     _subtract_many,
     meet_boxes,
-)
-from .ir import (
-    And,
-    BoolConst,
-    CmpOp,
-    Compare,
-    Expr,
-    Implies,
-    Not,
-    Or,
-    RegionRef,
-    var_op,
 )
 
 __all__ = [
