@@ -11,18 +11,15 @@ describes the same structure; tests check that the two agree.
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from itertools import chain
 from typing import Any
 
-from ..errors import CompiledFileError, Diagnostic, SadslError
-from ..support.arguments import Arg, check_number, describe
-from ..support.text import text_problem
+from ..support.arguments import describe
+from .fields import Problems, check_keys, location, string, typed
 from .tables import FORMAT
 
-__all__ = ["FORMAT", "REQUIRED", "TABLE_KEYS", "Document", "Problems", "read_document"]
+__all__ = ["FORMAT", "REQUIRED", "TABLE_KEYS", "Document", "read_document"]
 
 REQUIRED = (
     "format",
@@ -47,46 +44,6 @@ _EDGE_KEYS = ("src", "dst", "guard", "phi_sym")
 _SIDECAR_KEYS = ("file", "sha256")
 
 
-class Problems:
-    """Collects positioned problems and raises them together as one CompiledFileError."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-        self.items: list[tuple[str, Diagnostic]] = []
-
-    def add(
-        self,
-        field: str,
-        code: str,
-        message: str,
-        hint: str | None = None,
-        notes: tuple[str, ...] = (),
-    ) -> None:
-        self.items.append((field, Diagnostic("error", code, message, None, hint, notes)))
-
-    def error(self) -> CompiledFileError:
-        return CompiledFileError(
-            [d for _f, d in self.items],
-            fields=tuple(f for f, _d in self.items),
-            source=self.source,
-        )
-
-    def raise_if_any(self) -> None:
-        if self.items:
-            raise self.error()
-
-    def number(self, field: str, value: object, **bounds: Any) -> float | None:
-        """A finite number (NaN and +-inf refused), or None after recording the problem."""
-        name = field.rsplit(".", 1)[-1]
-        try:
-            return float(
-                check_number(Arg(name, type_code="C005", value_code="C006"), value, **bounds)
-            )
-        except SadslError as exc:
-            self.items.append((field, exc.diagnostics[0]))
-            return None
-
-
 @dataclass(frozen=True, slots=True)
 class Document:
     """A structurally valid document (the numbers are not yet known to be right)."""
@@ -102,67 +59,6 @@ class Document:
     merged: Mapping[str, str]
     shape: tuple[int, ...] | None
     tables: Mapping[str, Any] | None  # the sidecar record {"file", "sha256"}, if any
-
-
-_text_problem = text_problem  # the one definition (sadsl/support/text.py), shared with the checker
-
-
-def _keys(
-    p: Problems,
-    where: str,
-    obj: Mapping[Any, Any],
-    required: tuple[str, ...],
-    optional: tuple[str, ...] = (),
-) -> None:
-    known = required + optional
-    for key in obj:
-        if key not in known:
-            close = difflib.get_close_matches(str(key), known, n=1)
-            hint = f"did you mean {close[0]!r}?" if close else f"known keys: {', '.join(known)}"
-            p.add(_join(where, str(key)), "C004", f"unknown key {key!r}", hint)
-    for key in required:
-        if key not in obj:
-            p.add(
-                _join(where, key),
-                "C003",
-                f"the required key {key!r} is missing",
-                "recompile the spec with sadsl compile",
-            )
-
-
-def _join(where: str, key: str) -> str:
-    return f"{where}.{key}" if where else key
-
-
-def _str(p: Problems, field: str, value: object, *, empty: bool = True) -> str | None:
-    if not isinstance(value, str):
-        p.add(field, "C005", f"must be a string, got {describe(value)}")
-        return None
-    problem = _text_problem(value) or (None if empty or value else "is empty")
-    if problem:
-        p.add(
-            field,
-            "C007",
-            f"{field.rsplit('.', 1)[-1]} {problem}",
-            "names and predicates are one line of printable text",
-        )
-        return None
-    return value
-
-
-def _typed(p: Problems, field: str, value: object, kind: type, what: str) -> bool:
-    if isinstance(value, bool) or not isinstance(value, kind):
-        p.add(field, "C005", f"must be {what}, got {describe(value)}")
-        return False
-    return True
-
-
-def _location(p: Problems, field: str, value: object, names: set[str]) -> None:
-    text = _str(p, field, value)
-    if text is not None and text not in names:
-        close = difflib.get_close_matches(text, sorted(names), n=1)
-        hint = f"did you mean {close[0]!r}?" if close else "use a name listed in 'locations'"
-        p.add(field, "C006", f"names no location: {text!r}", hint)
 
 
 def read_document(data: object, source: str = "<compiled>") -> Document:
@@ -185,13 +81,13 @@ def read_document(data: object, source: str = "<compiled>") -> Document:
             f"this sadsl reads {FORMAT}: recompile the spec with sadsl compile",
         )
         raise p.error()
-    _keys(p, "", data, REQUIRED, TABLE_KEYS)
+    check_keys(p, "", data, REQUIRED, TABLE_KEYS)
     p.raise_if_any()
     name = data["name"]
     if name is not None:
-        _str(p, "name", name)
+        string(p, "name", name)
     for key, choices in (("metric", ("l1", "linf")), ("region_distance", ("set", "hausdorff"))):
-        value = _str(p, key, data[key])
+        value = string(p, key, data[key])
         if value is not None and value not in choices:
             p.add(
                 key,
@@ -204,14 +100,14 @@ def read_document(data: object, source: str = "<compiled>") -> Document:
     locations = _locations(p, data["locations"])
     names = set(locations)
     for key in ("initial", "accepting"):
-        _location(p, key, data[key], names)
+        location(p, key, data[key], names)
     if data["rejecting"] is not None:
-        _location(p, "rejecting", data["rejecting"], names)
+        location(p, "rejecting", data["rejecting"], names)
         if data["rejecting"] == data["accepting"]:
             p.add("rejecting", "C006", "the rejecting sink is the accepting one")
     merged = _merged(p, data["merged"], locations)
     _eta(p, data["eta"], locations)
-    if _typed(p, "eta_max", data["eta_max"], int, "an integer"):
+    if typed(p, "eta_max", data["eta_max"], int, "an integer"):
         p.number("eta_max", data["eta_max"], lo=1, integer=True)
     if data["phi_rej"] is not None:
         p.number("phi_rej", data["phi_rej"], lo=0)
@@ -233,19 +129,27 @@ def read_document(data: object, source: str = "<compiled>") -> Document:
     )
 
 
+def _records(
+    p: Problems, field: str, value: Any, keys: tuple[str, ...]
+) -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """The JSON path and the object of each entry of the list ``value`` that has exactly
+    ``keys``; each problem is recorded as the entry is reached (so in document order)."""
+    if not typed(p, field, value, list, "a list"):
+        return
+    for i, record in enumerate(value):
+        where = f"{field}[{i}]"
+        if not typed(p, where, record, Mapping, f"an object {{{', '.join(keys)}}}"):
+            continue
+        check_keys(p, where, record, keys)
+        if all(k in record for k in keys):
+            yield where, record
+
+
 def _variables(p: Problems, value: Any) -> tuple[Mapping[str, Any], ...]:
-    if not _typed(p, "variables", value, list, "a list"):
-        return ()
     out = []
-    for i, v in enumerate(value):
-        where = f"variables[{i}]"
-        if not _typed(p, where, v, Mapping, "an object {name, kind, lo, hi}"):
-            continue
-        _keys(p, where, v, _VARIABLE_KEYS)
-        if any(k not in v for k in _VARIABLE_KEYS):
-            continue
-        _str(p, f"{where}.name", v["name"], empty=False)
-        kind = _str(p, f"{where}.kind", v["kind"])
+    for where, v in _records(p, "variables", value, _VARIABLE_KEYS):
+        string(p, f"{where}.name", v["name"], empty=False)
+        kind = string(p, f"{where}.kind", v["kind"])
         if kind is not None and kind not in ("int", "real"):
             p.add(f"{where}.kind", "C006", f"kind must be 'int' or 'real', got {kind!r}")
         for bound in ("lo", "hi"):
@@ -257,28 +161,28 @@ def _variables(p: Problems, value: Any) -> tuple[Mapping[str, Any], ...]:
                     f"{bound} must be an integer or a decimal string, got {describe(b)}",
                 )
             elif isinstance(b, str):
-                _str(p, f"{where}.{bound}", b, empty=False)
+                string(p, f"{where}.{bound}", b, empty=False)
         out.append(v)
     return tuple(out)
 
 
 def _regions(p: Problems, value: Any) -> dict[str, str]:
-    if not _typed(p, "regions", value, Mapping, "an object (region name -> predicate)"):
+    if not typed(p, "regions", value, Mapping, "an object (region name -> predicate)"):
         return {}
     out = {}
     for key, text in value.items():
         where = f"regions.{key}"
-        if _str(p, where, key, empty=False) is not None and _str(p, where, text) is not None:
+        if string(p, where, key, empty=False) is not None and string(p, where, text) is not None:
             out[key] = text
     return out
 
 
 def _locations(p: Problems, value: Any) -> tuple[str, ...]:
-    if not _typed(p, "locations", value, list, "a list of location names"):
+    if not typed(p, "locations", value, list, "a list of location names"):
         return ()
     out: list[str] = []
     for i, name in enumerate(value):
-        text = _str(p, f"locations[{i}]", name, empty=False)
+        text = string(p, f"locations[{i}]", name, empty=False)
         if text is None:
             continue
         if text in out:
@@ -290,14 +194,14 @@ def _locations(p: Problems, value: Any) -> tuple[str, ...]:
 
 
 def _merged(p: Problems, value: Any, locations: tuple[str, ...]) -> dict[str, str]:
-    if not _typed(p, "merged", value, Mapping, "an object (original -> normalised location)"):
+    if not typed(p, "merged", value, Mapping, "an object (original -> normalised location)"):
         return {}
     out = {}
     for key, target in value.items():
         where = f"merged.{key}"
-        if _str(p, where, key, empty=False) is None:
+        if string(p, where, key, empty=False) is None:
             continue
-        _location(p, where, target, set(locations))
+        location(p, where, target, set(locations))
         if isinstance(target, str):
             out[key] = target
     for q in sorted(set(locations) - set(out.values())):
@@ -311,28 +215,20 @@ def _merged(p: Problems, value: Any, locations: tuple[str, ...]) -> dict[str, st
 
 
 def _eta(p: Problems, value: Any, locations: tuple[str, ...]) -> None:
-    if not _typed(p, "eta", value, Mapping, "an object (location -> eta)"):
+    if not typed(p, "eta", value, Mapping, "an object (location -> eta)"):
         return
-    _keys(p, "eta", value, tuple(locations))
+    check_keys(p, "eta", value, tuple(locations))
     for key, e in value.items():
-        if key in locations and e is not None and _typed(p, f"eta.{key}", e, int, "an integer"):
+        if key in locations and e is not None and typed(p, f"eta.{key}", e, int, "an integer"):
             p.number(f"eta.{key}", e, lo=0, integer=True)
 
 
 def _edges(p: Problems, value: Any, names: set[str]) -> tuple[Mapping[str, Any], ...]:
-    if not _typed(p, "edges", value, list, "a list"):
-        return ()
     out = []
-    for i, e in enumerate(value):
-        where = f"edges[{i}]"
-        if not _typed(p, where, e, Mapping, "an object {src, dst, guard, phi_sym}"):
-            continue
-        _keys(p, where, e, _EDGE_KEYS)
-        if any(k not in e for k in _EDGE_KEYS):
-            continue
-        _location(p, f"{where}.src", e["src"], names)
-        _location(p, f"{where}.dst", e["dst"], names)
-        _str(p, f"{where}.guard", e["guard"], empty=False)
+    for where, e in _records(p, "edges", value, _EDGE_KEYS):
+        location(p, f"{where}.src", e["src"], names)
+        location(p, f"{where}.dst", e["dst"], names)
+        string(p, f"{where}.guard", e["guard"], empty=False)
         if e["phi_sym"] is not None:
             p.number(f"{where}.phi_sym", e["phi_sym"], lo=0)
         out.append(e)
@@ -358,10 +254,10 @@ def _table_keys(
     tables = None
     if "tables" in data:
         tables = data["tables"]
-        if _typed(p, "tables", tables, Mapping, "an object {file, sha256}"):
-            _keys(p, "tables", tables, _SIDECAR_KEYS)
+        if typed(p, "tables", tables, Mapping, "an object {file, sha256}"):
+            check_keys(p, "tables", tables, _SIDECAR_KEYS)
             if "file" in tables:
-                _str(p, "tables.file", tables["file"], empty=False)
+                string(p, "tables.file", tables["file"], empty=False)
             digest = tables.get("sha256")
             if "sha256" in tables and not (
                 isinstance(digest, str)
@@ -375,11 +271,11 @@ def _table_keys(
 
 
 def _shape(p: Problems, value: Any, n_locations: int, n_variables: int) -> tuple[int, ...] | None:
-    if not _typed(p, "shape", value, list, "a list of integers"):
+    if not typed(p, "shape", value, list, "a list of integers"):
         return None
     dims = []
     for i, d in enumerate(value):
-        if not _typed(p, f"shape[{i}]", d, int, "an integer"):
+        if not typed(p, f"shape[{i}]", d, int, "an integer"):
             return None
         if d < 1:
             p.add(f"shape[{i}]", "C006", f"a table axis has length {d}")
@@ -394,38 +290,3 @@ def _shape(p: Problems, value: Any, n_locations: int, n_variables: int) -> tuple
         )
         return None
     return tuple(dims)
-
-
-def nested_table(
-    p: Problems, field: str, value: object, shape: tuple[int, ...], integer: bool
-) -> list[Any] | None:
-    """The numbers of a nested-list table of ``shape``, flat, in C order (or None)."""
-    level: list[Any] = [value]
-    for depth, n in enumerate(shape):
-        for flat_index, item in enumerate(level):
-            if not isinstance(item, list) or len(item) != n:
-                where = field + _index(flat_index, shape[:depth])
-                got = f"{len(item)} entries" if isinstance(item, list) else describe(item)
-                p.add(
-                    where,
-                    "C009",
-                    f"must be a list of {n} entries (axis {depth} of shape "
-                    f"{list(shape)}), got {got}",
-                )
-                return None
-        level = list(chain.from_iterable(level))
-    allowed = (int,) if integer else (int, float)
-    if not set(map(type, level)) <= set(allowed):
-        i = next(i for i, x in enumerate(level) if type(x) not in allowed)
-        what = "an integer" if integer else "a number"
-        p.add(field + _index(i, shape), "C005", f"must be {what}, got {describe(level[i])}")
-        return None
-    return level
-
-
-def _index(flat: int, shape: tuple[int, ...]) -> str:
-    out = []
-    for n in reversed(shape):
-        flat, r = divmod(flat, n)
-        out.append(r)
-    return "".join(f"[{i}]" for i in reversed(out))

@@ -36,7 +36,7 @@ from ..support.outputs import (
     output_error,
     resolve_output,
 )
-from .document import Problems
+from .fields import Problems
 from .layout import dumps
 from .limits import check_json_memory, check_table_memory
 from .tables import CompiledSpec

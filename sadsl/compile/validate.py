@@ -32,7 +32,8 @@ from ..errors import SadslError, SpecError, SpecSyntaxError
 from ..symbolic import SymbolicAutomaton
 from ..syntax.printer import format_name
 from .build import compile_automaton, frozen
-from .document import Document, Problems, nested_table, read_document
+from .document import Document, read_document
+from .fields import Problems, nested_table
 from .tables import CompiledSpec
 
 __all__ = ["Tables", "rebuild"]
