@@ -12,8 +12,7 @@ use (PEP 562), so ``import sadsl`` and ``sadsl check`` stay light.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from ._version import __version__
 from .checks.stages import check, format_spec, load, parse
@@ -29,6 +28,7 @@ from .errors import (
 )
 from .ir import Spec
 from .render import notebook as _notebook  # noqa: F401  (registers the notebook displays)
+from .support.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from .compile import CompiledSpec, compile_spec
@@ -101,11 +101,4 @@ _LAZY = {
     "from_hoa": "sadsl.interop",
 }
 
-
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sadsl' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_attributes(__name__, _LAZY, globals())

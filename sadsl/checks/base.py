@@ -6,7 +6,7 @@ import difflib
 from collections.abc import Iterable
 from fractions import Fraction
 
-from ..errors import Diagnostic, Span
+from ..errors import Span
 from ..ir import (
     Expr,
     Or,
@@ -17,6 +17,7 @@ from ..regions import (
     Space,
 )
 from ..syntax.printer import format_name, format_number
+from .collector import Collector
 
 __all__ = ["MAX_NUMBER", "CheckerBase"]
 
@@ -51,12 +52,12 @@ def _q(name: str) -> str:
     return text if text.startswith('"') else f"'{text}'"
 
 
-class CheckerBase:
+class CheckerBase(Collector):
     """Collects diagnostics; the check mixins add one concern each."""
 
     def __init__(self, spec: Spec) -> None:
+        super().__init__()
         self.spec = spec
-        self.diags: list[Diagnostic] = []
         self.bad_vars: set[str] = set()  # declared, but unusable (reported already)
         self.bad_regions: set[str] = set()
         self.space = Space(())
@@ -66,30 +67,6 @@ class CheckerBase:
         # Per automaton check: overlaps and uncovered parts, by the ids of the regions.
         self.meets: dict[tuple[int, int], Region] = {}
         self.missing: dict[tuple[int, ...], Region] = {}
-
-    def error(
-        self,
-        code: str,
-        msg: str,
-        span: Span | None,
-        hint: str | None = None,
-        notes: tuple[str, ...] = (),
-    ) -> None:
-        self.diags.append(Diagnostic("error", code, msg, span, hint, notes))
-
-    def warn(
-        self,
-        code: str,
-        msg: str,
-        span: Span | None,
-        hint: str | None = None,
-        notes: tuple[str, ...] = (),
-    ) -> None:
-        self.diags.append(Diagnostic("warning", code, msg, span, hint, notes))
-
-    @property
-    def has_errors(self) -> bool:
-        return any(d.severity == "error" for d in self.diags)
 
     def number_ok(self, value: Fraction, span: Span | None) -> bool:
         if abs(value) > MAX_NUMBER:

@@ -64,17 +64,36 @@ def check_table_memory(n_locations: int, shape: Sequence[int], limit: int | None
     """Raise E604 if the dense tables of ``shape`` would need more than ``limit`` bytes."""
     limit = TABLE_MEMORY_LIMIT if limit is None else limit
     need = table_bytes(n_locations, shape)
-    if need <= limit:
-        return
+    if need > limit:
+        raise _too_large(
+            "E604",
+            "the dense tables",
+            need,
+            limit,
+            n_locations,
+            shape,
+            "shrink the variables' domains, drop --dense yes (CompiledSpec.step and "
+            "potential_at evaluate the guards exactly), or raise the limit with "
+            "--max-table-memory (max_table_bytes= in Python)",
+        )
+
+
+def _too_large(
+    code: str,
+    what: str,
+    need: int,
+    limit: int,
+    n_locations: int,
+    shape: Sequence[int],
+    hint: str,
+) -> CompileError:
     grid = " x ".join(f"{s:,}" for s in shape) or "1"
-    raise CompileError.single(
-        "E604",
-        f"the dense tables would need about {format_bytes(need)} ({n_locations:,} locations "
-        f"x {grid} cells), more than the limit of {format_bytes(limit)}",
+    return CompileError.single(
+        code,
+        f"{what} would need about {format_bytes(need)} ({n_locations:,} locations x {grid} "
+        f"cells), more than the limit of {format_bytes(limit)}",
         None,
-        "shrink the variables' domains, drop --dense yes (CompiledSpec.step and "
-        "potential_at evaluate the guards exactly), or raise the limit with "
-        "--max-table-memory (max_table_bytes= in Python)",
+        hint,
     )
 
 
@@ -92,15 +111,14 @@ def check_json_memory(n_locations: int, shape: Sequence[int], limit: int | None 
     """Raise E605 if writing the dense tables as JSON would need more than ``limit``."""
     limit = TABLE_MEMORY_LIMIT if limit is None else limit
     need = json_bytes(n_locations, shape)
-    if need <= limit:
-        return
-    grid = " x ".join(f"{s:,}" for s in shape) or "1"
-    raise CompileError.single(
-        "E605",
-        f"writing the dense tables as JSON would need about {format_bytes(need)} "
-        f"({n_locations:,} locations x {grid} cells), more than the limit of "
-        f"{format_bytes(limit)}",
-        None,
-        "write them beside the JSON with --tables npz (tables='npz'), drop --dense yes, "
-        "or raise the limit with --max-table-memory",
-    )
+    if need > limit:
+        raise _too_large(
+            "E605",
+            "writing the dense tables as JSON",
+            need,
+            limit,
+            n_locations,
+            shape,
+            "write them beside the JSON with --tables npz (tables='npz'), drop --dense yes, "
+            "or raise the limit with --max-table-memory",
+        )

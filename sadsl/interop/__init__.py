@@ -10,8 +10,9 @@ lazily: ``import sadsl`` does not read these modules.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ..support.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from .hoa import expand_import, from_hoa, import_stub, to_hoa
@@ -19,9 +20,4 @@ if TYPE_CHECKING:
 __all__ = ["expand_import", "from_hoa", "import_stub", "to_hoa"]
 
 
-def __getattr__(name: str) -> Any:
-    if name in __all__:
-        value = getattr(importlib.import_module("sadsl.interop.hoa"), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'sadsl.interop' has no attribute {name!r}")
+__getattr__ = lazy_attributes(__name__, dict.fromkeys(__all__, "sadsl.interop.hoa"), globals())

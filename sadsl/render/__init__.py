@@ -7,9 +7,9 @@ drawing modules (numpy, Graphviz, matplotlib) load on first use (PEP 562).
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from ..support.lazy import lazy_attributes
 from .notebook import compiled_bundle, compiled_text, run_html, spec_markdown
 
 if TYPE_CHECKING:
@@ -68,11 +68,4 @@ _LAZY = {
     "pretty_guard": "sadsl.render.labels",
 }
 
-
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sadsl.render' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_attributes(__name__, _LAZY, globals())

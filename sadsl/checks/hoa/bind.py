@@ -24,6 +24,7 @@ from ...ir import Binding, Expr, Or
 from ...regions import Region, Space, contains, witness
 from ...support.text import name_problem
 from ...symbolic import SymbolicAutomaton, SymbolicEdge, format_point
+from ..collector import Collector
 from .labels import LabelTooComplex, alias_guards, label_expr, label_regions
 from .rules import HoaGraph, Transition
 from .terminal import accepting_states, reachable, terminal_problems
@@ -47,20 +48,12 @@ def _ap_text(name: str) -> str:
     return name if name.replace("_", "a").isalnum() and not name[:1].isdigit() else f'"{name}"'
 
 
-class _Binder:
+class _Binder(Collector):
     def __init__(self, graph: HoaGraph, space: Space, file: str) -> None:
+        super().__init__()
         self.graph = graph
         self.space = space
         self.file = file
-        self.diags: list[Diagnostic] = []
-
-    def error(
-        self, code: str, msg: str, span: Span | None, hint: str, notes: tuple[str, ...] = ()
-    ) -> None:
-        self.diags.append(Diagnostic("error", code, msg, span, hint, notes))
-
-    def warn(self, code: str, msg: str, span: Span | None, hint: str) -> None:
-        self.diags.append(Diagnostic("warning", code, msg, span, hint))
 
     # -- bindings -------------------------------------------------------------------------------
     def bindings(self, bindings: Sequence[Binding], where: Span | None) -> bool:

@@ -10,7 +10,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ...errors import Diagnostic, SourceFile, Span
+from ...errors import SourceFile, Span
 from ...syntax.hoa_model import (
     HeaderItem,
     HoaAlias,
@@ -24,6 +24,7 @@ from ...syntax.hoa_model import (
     LabelNot,
     LabelOr,
 )
+from ..collector import Collector
 
 __all__ = ["MAX_LABEL_NODES", "AcceptanceKind", "HoaGraph", "LabelRules", "Transition"]
 
@@ -87,23 +88,10 @@ def implicit_label(i: int, n_aps: int) -> Label:
     return LabelConst(True) if out is None else out
 
 
-class LabelRules:
+class LabelRules(Collector):
     """Diagnostics of the body; :attr:`auto` is the automaton being read."""
 
     auto: HoaAutomaton
-
-    def __init__(self) -> None:
-        self.diags: list[Diagnostic] = []
-
-    def error(
-        self,
-        code: str,
-        msg: str,
-        span: Span | None,
-        hint: str | None = None,
-        notes: tuple[str, ...] = (),
-    ) -> None:
-        self.diags.append(Diagnostic("error", code, msg, span, hint, notes))
 
     def set_out_of_range(self, number: int, count: int, span: Span | None) -> None:
         raise NotImplementedError  # pragma: no cover - defined by the reader
