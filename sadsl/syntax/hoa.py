@@ -9,8 +9,6 @@ stops at ``--ABORT--``, the token a producer writes to discard the automaton it 
 from __future__ import annotations
 
 import functools
-from importlib import resources
-from pathlib import Path
 
 from lark import Lark
 from lark.exceptions import LarkError, UnexpectedInput
@@ -19,34 +17,19 @@ from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
 from .hoa_messages import hoa_syntax_error
 from .hoa_model import HoaFile
 from .hoa_tree import MAX_HOA_DEPTH, HoaLimit, tree_to_hoa
+from .lalr import lalr_parser
 
-__all__ = ["HOA_GRAMMAR_FILE", "hoa_grammar_text", "make_hoa_parser", "parse_hoa"]
+__all__ = ["HOA_GRAMMAR_FILE", "make_hoa_parser", "parse_hoa"]
 
 HOA_GRAMMAR_FILE = "hoa.lark"
 _WORD = frozenset("0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_-")
 _ABORT = "--ABORT--"
 
 
-def hoa_grammar_text() -> str:
-    """The HOA grammar, read from the installed package or from the source tree."""
-    packaged = resources.files("sadsl").joinpath("grammar", HOA_GRAMMAR_FILE)
-    if packaged.is_file():
-        return packaged.read_text(encoding="utf-8")
-    source_tree = Path(__file__).resolve().parents[2] / "grammar" / HOA_GRAMMAR_FILE
-    return source_tree.read_text(encoding="utf-8")
-
-
 @functools.cache
 def make_hoa_parser(strict: bool = False) -> Lark:
     """The LALR parser of HOA files, built once per process."""
-    return Lark(
-        hoa_grammar_text(),
-        parser="lalr",
-        lexer="contextual",
-        propagate_positions=False,
-        maybe_placeholders=True,
-        strict=strict,
-    )
+    return lalr_parser(HOA_GRAMMAR_FILE, strict)
 
 
 def _error(

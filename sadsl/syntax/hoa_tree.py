@@ -42,6 +42,7 @@ from .hoa_model import (
     LabelNot,
     LabelOr,
 )
+from .lalr import SpanBuilder, first_token
 
 __all__ = ["MAX_HOA_DEPTH", "MAX_INT", "MAX_INT_CHARS", "HoaLimit", "tree_to_hoa"]
 
@@ -63,49 +64,8 @@ class HoaLimit(Exception):
         self.width = len(tok) if tok is not None else 1
 
 
-def _first_token(node: Tree[Token] | Token) -> Token | None:
-    stack: list[Tree[Token] | Token] = [node]
-    while stack:
-        item = stack.pop()
-        if isinstance(item, Token):
-            return item
-        stack.extend(c for c in reversed(item.children) if c is not None)
-    return None
-
-
-class _Builder:
+class _Builder(SpanBuilder):
     """Constructors named after the grammar rules; children are already transformed."""
-
-    def __init__(self, source: SourceFile) -> None:
-        self.source = source
-
-    def tok_span(self, tok: Token) -> Span | None:
-        if tok.line is None or tok.column is None:
-            return None
-        end_line = tok.end_line or tok.line
-        end = tok.end_column or tok.column + len(tok)
-        return Span(tok.line, tok.column, end_line, end, self.source)
-
-    def span(self, *parts: Any) -> Span | None:
-        """From the start of the first part to the end of the last (tokens, nodes, spans)."""
-        spans: list[Span] = []
-        for p in parts:
-            if p is None:
-                continue
-            if isinstance(p, Token):
-                s = self.tok_span(p)
-            elif isinstance(p, Span):
-                s = p
-            elif isinstance(p, tuple | list):
-                s = self.span(*p)
-            else:
-                s = getattr(p, "span", None)
-            if s is not None:
-                spans.append(s)
-        if not spans:
-            return None
-        first, last = spans[0], spans[-1]
-        return Span(first.line, first.column, last.end_line, last.end_column, self.source)
 
     @staticmethod
     def text(tok: Token) -> str:
@@ -287,7 +247,7 @@ def tree_to_hoa(tree: Tree[Token], source: SourceFile) -> HoaFile:
         node, depth, expanded = stack.pop()
         if not expanded:
             if depth > MAX_HOA_DEPTH:
-                raise HoaLimit("depth", _first_token(node))
+                raise HoaLimit("depth", first_token(node))
             stack.append((node, depth, True))
             for child in node.children:
                 if isinstance(child, Tree):

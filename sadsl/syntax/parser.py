@@ -5,7 +5,6 @@ from __future__ import annotations
 import functools
 import threading
 from collections.abc import Iterator
-from importlib import resources
 from pathlib import Path
 
 from lark import Lark, Token
@@ -14,11 +13,12 @@ from lark.exceptions import LarkError, UnexpectedInput
 from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
 from ..ir import Spec
 from ..support.perf import paused_gc
+from .lalr import lalr_parser
 from .layout import Layout, layout_of
 from .messages import syntax_error
 from .transformer import MAX_DEPTH, MAX_NUMBER_CHARS, TransformLimit, tree_to_spec
 
-__all__ = ["GRAMMAR_FILE", "grammar_text", "load", "make_parser", "parse", "parse_with_layout"]
+__all__ = ["GRAMMAR_FILE", "load", "make_parser", "parse", "parse_with_layout"]
 
 GRAMMAR_FILE = "sadsl.lark"
 _OPEN = {"LPAR", "LSQB"}
@@ -55,15 +55,6 @@ class _PostLexer:
             yield end
 
 
-def grammar_text() -> str:
-    """The grammar, read from the installed package or from the source tree."""
-    packaged = resources.files("sadsl").joinpath("grammar", GRAMMAR_FILE)
-    if packaged.is_file():
-        return packaged.read_text(encoding="utf-8")
-    source_tree = Path(__file__).resolve().parents[2] / "grammar" / GRAMMAR_FILE
-    return source_tree.read_text(encoding="utf-8")
-
-
 _POSTLEX = _PostLexer()
 
 
@@ -93,16 +84,8 @@ _TRIVIA = _Trivia()
 @functools.cache
 def make_parser(strict: bool = False) -> Lark:
     """The LALR parser, built once per process."""
-    return Lark(
-        grammar_text(),
-        parser="lalr",
-        lexer="contextual",
-        postlex=_POSTLEX,
-        propagate_positions=False,
-        maybe_placeholders=True,
-        strict=strict,
-        lexer_callbacks={"COMMENT": _TRIVIA.comment, "RBRACE": _TRIVIA.brace},
-    )
+    callbacks = {"COMMENT": _TRIVIA.comment, "RBRACE": _TRIVIA.brace}
+    return lalr_parser(GRAMMAR_FILE, strict, postlex=_POSTLEX, lexer_callbacks=callbacks)
 
 
 def _span_at(source: SourceFile, line: int, column: int, width: int = 1) -> Span:

@@ -41,6 +41,7 @@ from ..ir import (
     Variable,
     VarKind,
 )
+from .lalr import SpanBuilder, first_token
 
 __all__ = ["MAX_DEPTH", "MAX_NUMBER_CHARS", "TransformLimit", "tree_to_spec"]
 
@@ -81,45 +82,8 @@ class _Name(str):
     span: Span | None
 
 
-def _first_token(node: Tree[Token] | Token) -> Token | None:
-    stack: list[Tree[Token] | Token] = [node]
-    while stack:
-        item = stack.pop()
-        if isinstance(item, Token):
-            return item
-        stack.extend(c for c in reversed(item.children) if c is not None)
-    return None
-
-
-class _Builder:
+class _Builder(SpanBuilder):
     """Constructors named after the grammar rules; children are already transformed."""
-
-    def __init__(self, source: SourceFile) -> None:
-        self.source = source
-
-    def tok_span(self, tok: Token) -> Span | None:
-        line, column = tok.line, tok.column
-        if line is None or column is None:
-            return None
-        end = tok.end_column or column + len(tok)
-        return Span(line, column, tok.end_line or line, end, self.source)
-
-    def span(self, *parts: Any) -> Span | None:
-        """From the start of the first part to the end of the last (tokens or IR nodes)."""
-        spans = []
-        for p in parts:
-            if isinstance(p, Token):
-                s = self.tok_span(p)
-            elif isinstance(p, tuple | list):
-                s = self.span(*p)
-            else:
-                s = getattr(p, "span", None)
-            if s is not None and s.source is not None:
-                spans.append(s)
-        if not spans:
-            return None
-        first, last = spans[0], spans[-1]
-        return Span(first.line, first.column, last.end_line, last.end_column, self.source)
 
     def name(self, tok: Token) -> _Name:
         text = str(tok)
@@ -323,7 +287,7 @@ def tree_to_spec(tree: Tree[Token], source: SourceFile) -> Spec:
         node, depth, expanded = stack.pop()
         if not expanded:
             if depth > MAX_DEPTH:
-                tok = _first_token(node)
+                tok = first_token(node)
                 raise TransformLimit(
                     "depth", tok.line or 1 if tok else 1, tok.column or 1 if tok else 1
                 )
