@@ -44,6 +44,7 @@ __all__ = [
     "Variable",
     "is_temporal",
     "iter_subexprs",
+    "negated",
     "var_op",
 ]
 
@@ -303,6 +304,24 @@ _MIRROR: dict[CmpOp, CmpOp] = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==":
 def var_op(c: Compare) -> CmpOp:
     """The comparison read with the variable on the left (``3 <= x`` is ``x >= 3``)."""
     return c.op if c.var_first else _MIRROR[c.op]
+
+
+_COMPLEMENT: dict[CmpOp, CmpOp] = {
+    "<": ">=",
+    "<=": ">",
+    ">": "<=",
+    ">=": "<",
+    "==": "!=",
+    "!=": "==",
+}
+
+
+def negated(expr: Expr) -> Expr:
+    """``!expr``; a comparison becomes its exact complement (``!(x >= 2)`` is ``x < 2``,
+    SEMANTICS.md D1.3)."""
+    if isinstance(expr, Compare):
+        return Compare(expr.var, _COMPLEMENT[expr.op], expr.value, expr.var_first)
+    return Not(expr)
 
 
 def iter_subexprs(expr: Expr) -> list[Expr]:

@@ -62,38 +62,34 @@ def table_bytes(n_locations: int, shape: Sequence[int]) -> int:
 
 def check_table_memory(n_locations: int, shape: Sequence[int], limit: int | None = None) -> None:
     """Raise E604 if the dense tables of ``shape`` would need more than ``limit`` bytes."""
+    _check_memory(
+        "E604", "the dense tables", table_bytes(n_locations, shape), limit, n_locations, shape
+    )
+
+
+_HINTS = {
+    "E604": "shrink the variables' domains, drop --dense yes (CompiledSpec.step and "
+    "potential_at evaluate the guards exactly), or raise the limit with "
+    "--max-table-memory (max_table_bytes= in Python)",
+    "E605": "write them beside the JSON with --tables npz (tables='npz'), drop --dense yes, "
+    "or raise the limit with --max-table-memory",
+}
+
+
+def _check_memory(
+    code: str, what: str, need: int, limit: int | None, n_locations: int, shape: Sequence[int]
+) -> None:
+    """Raise ``code`` if ``what`` needs more than ``limit`` (default TABLE_MEMORY_LIMIT) bytes."""
     limit = TABLE_MEMORY_LIMIT if limit is None else limit
-    need = table_bytes(n_locations, shape)
-    if need > limit:
-        raise _too_large(
-            "E604",
-            "the dense tables",
-            need,
-            limit,
-            n_locations,
-            shape,
-            "shrink the variables' domains, drop --dense yes (CompiledSpec.step and "
-            "potential_at evaluate the guards exactly), or raise the limit with "
-            "--max-table-memory (max_table_bytes= in Python)",
-        )
-
-
-def _too_large(
-    code: str,
-    what: str,
-    need: int,
-    limit: int,
-    n_locations: int,
-    shape: Sequence[int],
-    hint: str,
-) -> CompileError:
+    if need <= limit:
+        return
     grid = " x ".join(f"{s:,}" for s in shape) or "1"
-    return CompileError.single(
+    raise CompileError.single(
         code,
         f"{what} would need about {format_bytes(need)} ({n_locations:,} locations x {grid} "
         f"cells), more than the limit of {format_bytes(limit)}",
         None,
-        hint,
+        _HINTS[code],
     )
 
 
@@ -109,16 +105,11 @@ def json_bytes(n_locations: int, shape: Sequence[int]) -> int:
 
 def check_json_memory(n_locations: int, shape: Sequence[int], limit: int | None = None) -> None:
     """Raise E605 if writing the dense tables as JSON would need more than ``limit``."""
-    limit = TABLE_MEMORY_LIMIT if limit is None else limit
-    need = json_bytes(n_locations, shape)
-    if need > limit:
-        raise _too_large(
-            "E605",
-            "writing the dense tables as JSON",
-            need,
-            limit,
-            n_locations,
-            shape,
-            "write them beside the JSON with --tables npz (tables='npz'), drop --dense yes, "
-            "or raise the limit with --max-table-memory",
-        )
+    _check_memory(
+        "E605",
+        "writing the dense tables as JSON",
+        json_bytes(n_locations, shape),
+        limit,
+        n_locations,
+        shape,
+    )

@@ -28,21 +28,13 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Collection, Sequence
 
-from ..ir import And, BoolConst, CmpOp, Compare, Expr, Not, Or
+from ..ir import And, BoolConst, Expr, Or, negated
 
 __all__ = ["Cube", "cover", "guard_maker"]
 
 Cube = tuple[int, int]  # (care mask, value mask)
 _EXHAUSTIVE = 200_000  # work bound (2^atoms * on * off) for enumerating all primes
 _EXACT_COVER = 14  # at most this many non-essential primes: choose the cover exactly
-_COMPLEMENT: dict[CmpOp, CmpOp] = {
-    "<": ">=",
-    "<=": ">",
-    ">": "<=",
-    ">=": "<",
-    "==": "!=",
-    "!=": "==",
-}
 
 
 def _valid(care: int, value: int, off: Sequence[int]) -> bool:
@@ -118,19 +110,12 @@ def cover(n_atoms: int, on: Sequence[int], off: Sequence[int]) -> list[Cube]:
     return sorted(chosen_set)
 
 
-def _negate(atom: Expr) -> Expr:
-    """``!atom``; a comparison becomes its exact complement (``!(x >= 2)`` is ``x < 2``)."""
-    if isinstance(atom, Compare):
-        return Compare(atom.var, _COMPLEMENT[atom.op], atom.value, atom.var_first)
-    return Not(atom)
-
-
 def _cube_expr(cube: Cube, atoms: Sequence[Expr]) -> Expr:
     care, value = cube
     out: Expr | None = None
     for i, a in enumerate(atoms):
         if care >> i & 1:
-            lit = a if value >> i & 1 else _negate(a)
+            lit = a if value >> i & 1 else negated(a)
             out = lit if out is None else And(out, lit)
     return BoolConst(True) if out is None else out
 

@@ -21,6 +21,7 @@ from ..ir import (
     Or,
     RegionRef,
     Until,
+    negated,
 )
 
 __all__ = [
@@ -155,16 +156,9 @@ def format_expr(expr: Expr) -> str:
     return "".join(out)
 
 
-_COMPLEMENT = {"<": ">=", "<=": ">", ">": "<=", ">=": "<", "==": "!=", "!=": "=="}
-
-
 def format_negation(expr: Expr) -> str:
     """A readable negation: a comparison's complement (``x > 3`` for ``!(x <= 3)``)."""
-    if isinstance(expr, Compare):
-        return format_expr(Compare(expr.var, _COMPLEMENT[expr.op], expr.value, expr.var_first))  # type: ignore[arg-type]
-    if isinstance(expr, Not):
-        return format_expr(expr.arg)
-    return format_expr(Not(expr))
+    return format_expr(expr.arg if isinstance(expr, Not) else negated(expr))
 
 
 def format_guard(guard: Guard) -> str:

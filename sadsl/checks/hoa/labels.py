@@ -11,19 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from ...errors import Span
-from ...ir import And, BoolConst, CmpOp, Compare, Expr, Not, Or
+from ...ir import And, BoolConst, Expr, Or, negated
 from ...regions import Region, RegionTooComplex, Space
 from ...syntax.hoa_model import Label, LabelAlias, LabelAnd, LabelAP, LabelConst, LabelNot, LabelOr
 from .rules import HoaGraph
-
-_COMPLEMENT: dict[CmpOp, CmpOp] = {
-    "<": ">=",
-    "<=": ">",
-    ">": "<=",
-    ">=": "<",
-    "==": "!=",
-    "!=": "==",
-}
 
 __all__ = ["LabelTooComplex", "alias_guards", "label_expr", "label_region", "label_regions"]
 
@@ -97,10 +88,7 @@ def label_expr(label: Label, aps: Sequence[Expr], aliases: Mapping[str, Expr]) -
         case LabelAlias(name):
             return aliases[name]
         case LabelNot(arg):
-            inner = label_expr(arg, aps, aliases)
-            if isinstance(inner, Compare):  # !(x >= 3) is x < 3, exactly (SEMANTICS.md D1.3)
-                return Compare(inner.var, _COMPLEMENT[inner.op], inner.value, inner.var_first)
-            return Not(inner)
+            return negated(label_expr(arg, aps, aliases))  # !(x >= 3) is x < 3, exactly
         case LabelAnd() | LabelOr():
             parts = [label_expr(x, aps, aliases) for x in _chain(label)]
             out = parts[0]
