@@ -8,10 +8,10 @@ the fix for the usual slips of hand-written HOA.
 from __future__ import annotations
 
 from lark import Lark, Token
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.exceptions import UnexpectedInput
 
-from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
-from .messages import _accepted
+from ..errors import SourceFile, SpecSyntaxError
+from .lark_errors import Dialect, TokenPlace, span_at, translate
 
 __all__ = ["HEADER_TERMINALS", "hoa_syntax_error"]
 
@@ -46,43 +46,6 @@ _CHAR_HINTS = {
     "#": "comments are written /* ... */",
     "/": "comments are written /* ... */",
 }
-
-
-def _describe_terminal(name: str, parser: Lark) -> str:
-    if name in _WORDS:
-        return _WORDS[name]
-    try:
-        pattern = parser.get_terminal(name).pattern
-    except KeyError:
-        return name.lower()
-    return f"'{pattern.value}'"
-
-
-def _expected_words(names: set[str], parser: Lark) -> str:
-    if len(names & HEADER_TERMINALS) > 2:
-        names = (names - HEADER_TERMINALS) | {"HEADER"}
-    words = sorted(
-        {
-            "a header item (NAME: ...)" if n == "HEADER" else _describe_terminal(n, parser)
-            for n in names
-        }
-    )
-    if len(words) <= 1:
-        return "".join(words)
-    return ", ".join(words[:-1]) + " or " + words[-1]
-
-
-def _describe_token(tok: Token) -> str:
-    if tok.type == "$END":
-        return "end of file"
-    text = str(tok).replace("\n", " ")
-    if len(text) > 30:
-        text = text[:27] + "..."
-    return f"'{text}'"
-
-
-def _span_at(source: SourceFile, line: int, column: int, width: int = 1) -> Span:
-    return Span(line, column, line, column + max(width, 1), source)
 
 
 def _token_hint(tok: Token, expected: set[str], previous: str | None, text: str) -> str | None:
@@ -126,41 +89,24 @@ def _previous(err: UnexpectedInput) -> str | None:
     return None
 
 
+_DIALECT = Dialect(
+    "H001",
+    "H003",
+    {**_WORDS, "HEADER": "a header item (NAME: ...)"},
+    _CHAR_HINTS,
+    (HEADER_TERMINALS, "HEADER"),
+)
+
+
 def hoa_syntax_error(err: UnexpectedInput, source: SourceFile, parser: Lark) -> SpecSyntaxError:
     """The diagnostic for one lark error on a HOA file."""
-    if isinstance(err, UnexpectedCharacters):
-        text = source.text
-        at = err.pos_in_stream if isinstance(err.pos_in_stream, int) else -1
-        ch = text[at] if 0 <= at < len(text) else ""
-        shown = ch if ch.isprintable() else f"\\u{ord(ch):04x}" if ch else "?"
-        expected = _accepted(err, parser) or set(err.allowed or ())
-        msg = f"unexpected character '{shown}'"
-        if expected:
-            msg += f"; expected {_expected_words(expected, parser)}"
-        span = _span_at(source, err.line, err.column)
-        return SpecSyntaxError([Diagnostic("error", "H001", msg, span, _CHAR_HINTS.get(ch))])
-    if isinstance(err, UnexpectedToken):
-        tok = err.token
-        expected = _accepted(err, parser) or set(err.expected)
-        if tok.type != "$END":
-            expected.discard("$END")
-        msg = f"unexpected {_describe_token(tok)}"
-        if expected:
-            msg += f"; expected {_expected_words(expected, parser)}"
+
+    def place(tok: Token, expected: set[str]) -> TokenPlace:
         if tok.type == "$END" or tok.line is None:
             line, column = source.end()
-            span = _span_at(source, line, column)
-            code = "H003"
             hint = "end the automaton with '--END--'" if "END" in expected else None
-        else:
-            span = _span_at(source, tok.line, tok.column or 1, len(str(tok).split("\n")[0]))
-            code = "H002"
-            hint = _token_hint(tok, expected, _previous(err), source.text)
-        return SpecSyntaxError([Diagnostic("error", code, msg, span, hint)])
-    if isinstance(err, UnexpectedEOF):
-        line, column = source.end()
-        msg = "unexpected end of file"
-        if err.expected:
-            msg += f"; expected {_expected_words(set(err.expected), parser)}"
-        return SpecSyntaxError([Diagnostic("error", "H003", msg, _span_at(source, line, column))])
-    raise AssertionError(f"unhandled lark error {type(err).__name__}")  # pragma: no cover
+            return span_at(source, line, column), "H003", hint
+        span = span_at(source, tok.line, tok.column or 1, len(str(tok).split("\n")[0]))
+        return span, "H002", _token_hint(tok, expected, _previous(err), source.text)
+
+    return translate(err, source, source.text, parser, _DIALECT, place)

@@ -6,9 +6,10 @@ import re
 from collections.abc import Sequence
 
 from lark import Lark, Token
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput
 
-from ..errors import Diagnostic, SourceFile, Span, SpecSyntaxError
+from ..errors import Diagnostic, SourceFile, SpecSyntaxError
+from .lark_errors import Dialect, TokenPlace, previous_token, span_at, translate
 
 __all__ = ["syntax_error"]
 
@@ -48,74 +49,13 @@ _WORD_HINTS = {
 _EXPONENT = re.compile(r"[eE][+-]?[0-9]+")
 
 
-def _describe_terminal(name: str, parser: Lark) -> str:
-    if name in _WORDS:
-        return _WORDS[name]
-    try:
-        pattern = parser.get_terminal(name).pattern
-    except KeyError:
-        return name.lower()
-    return f"'{pattern.value}'"
-
-
-def _expected_words(names: set[str], parser: Lark) -> str:
-    words = sorted({_describe_terminal(n, parser) for n in names})
-    if len(words) <= 1:
-        return "".join(words)
-    return ", ".join(words[:-1]) + " or " + words[-1]
-
-
-def _accepted(err: UnexpectedInput, parser: Lark) -> set[str] | None:
-    """The terminals the parser could really take at the error (exact, unlike lark's sets)."""
-    state = getattr(err, "state", None)
-    if state is None or not hasattr(state, "parse_conf"):
-        return None
-    terminals = {t.name for t in parser.terminals} | {"$END"}
-    out: set[str] = set()
-    for name in state.parse_conf.states[state.position]:
-        if name not in terminals:
-            continue
-        trial = state.copy(deepcopy_values=False)
-        try:
-            trial.feed_token(Token(name, ""), is_end=name == "$END")
-        except (UnexpectedInput, AssertionError, KeyError, IndexError, TypeError):
-            continue
-        out.add(name)
-    return out
-
-
-def _previous_token(err: UnexpectedInput) -> Token | None:
-    state = getattr(err, "state", None)
-    stack = getattr(state, "value_stack", None)
-    if stack:
-        top = stack[-1]
-        if isinstance(top, Token):
-            return top
-    return None
-
-
 def _until_after_prefix(err: UnexpectedInput, text: str) -> str | None:
     """The operator word before a 'U' that was read as 'until' (``F U`` with a region U)."""
-    prev = _previous_token(err)
+    prev = previous_token(err)
     if prev is None or prev.type != "UNTIL_OP" or prev.start_pos is None:
         return None
     m = _BARE_PREFIX.search(text, 0, prev.start_pos)
     return m.group(1) if m else None
-
-
-def _describe_token(tok: Token) -> str:
-    if tok.type == "_NL":
-        return "end of file" if str(tok) == "" else "end of line"
-    if tok.type == "$END":
-        return "end of file"
-    text = str(tok)
-    if len(text) > 30:
-        text = text[:27] + "..."
-    return f"'{text}'"
-
-
-def _span_at(source: SourceFile, line: int, column: int, width: int = 1) -> Span:
-    return Span(line, column, line, column + max(width, 1), source)
 
 
 def _token_hint(
@@ -178,7 +118,7 @@ def _escape_error(
     column = at - (before.rfind("\n") + 1) + 1
     nxt = text[at + 1 : at + 2]
     shown = "\\" + (nxt if nxt.isprintable() else f"u{ord(nxt):04x}")
-    span = _span_at(source, line, column, 2)
+    span = span_at(source, line, column, 2)
     return SpecSyntaxError(
         [
             Diagnostic(
@@ -203,6 +143,9 @@ def _unclosed(open_brackets: Sequence[Token], line: int | None) -> tuple[str, ..
     )
 
 
+_DIALECT = Dialect("E001", "E003", _WORDS, _CHAR_HINTS)
+
+
 def syntax_error(
     err: UnexpectedInput,
     source: SourceFile,
@@ -218,29 +161,15 @@ def syntax_error(
     notes = _unclosed(open_brackets, getattr(err, "line", None))
     if isinstance(err, UnexpectedCharacters):
         at = err.pos_in_stream if isinstance(err.pos_in_stream, int) else -1
-        ch = text[at] if 0 <= at < len(text) else ""
-        if ch == '"' and "STRING" in (err.allowed or ()):
+        if 0 <= at < len(text) and text[at] == '"' and "STRING" in (err.allowed or ()):
             bad = _bad_escape(text, at)
             if bad is not None:
                 return _escape_error(source, text, bad, notes)
-        shown = ch if ch.isprintable() else f"\\u{ord(ch):04x}" if ch else "?"
-        expected = _accepted(err, parser) or set(err.allowed or ())
-        msg = f"unexpected character '{shown}'"
-        if expected:
-            msg += f"; expected {_expected_words(expected, parser)}"
-        span = _span_at(source, err.line, err.column)
-        return SpecSyntaxError([Diagnostic("error", "E001", msg, span, _CHAR_HINTS.get(ch), notes)])
-    if isinstance(err, UnexpectedToken):
-        tok = err.token
-        expected = _accepted(err, parser) or set(err.expected)
-        if tok.type != "$END":
-            expected.discard("$END")
-        msg = f"unexpected {_describe_token(tok)}"
-        if expected:
-            msg += f"; expected {_expected_words(expected, parser)}"
+
+    def place(tok: Token, expected: set[str]) -> TokenPlace:
         if tok.type == "$END" or tok.line is None:
             line, column = source.end()
-            span = _span_at(source, line, column)
+            span = span_at(source, line, column)
             code = "E003"
         else:
             line, column = tok.line, tok.column or 1
@@ -249,9 +178,9 @@ def syntax_error(
                 # Point just past the statement, not at the next line.
                 line_text = source.line(line) or ""
                 column = len(line_text.split("#")[0].rstrip()) + 1 if line_text.strip() else column
-            span = _span_at(source, line, column, width)
+            span = span_at(source, line, column, width)
             code = "E003" if tok.type == "_NL" and str(tok) == "" else "E002"
-        prev = _previous_token(err)
+        prev = previous_token(err)
         hint = _token_hint(
             tok,
             expected,
@@ -259,12 +188,6 @@ def syntax_error(
             body_before,
             _until_after_prefix(err, text),
         )
-        return SpecSyntaxError([Diagnostic("error", code, msg, span, hint, notes)])
-    if isinstance(err, UnexpectedEOF):
-        line, column = source.end()
-        span = _span_at(source, line, column)
-        msg = "unexpected end of file"
-        if err.expected:
-            msg += f"; expected {_expected_words(set(err.expected), parser)}"
-        return SpecSyntaxError([Diagnostic("error", "E003", msg, span, None, notes)])
-    raise AssertionError(f"unhandled lark error {type(err).__name__}")  # pragma: no cover
+        return span, code, hint
+
+    return translate(err, source, text, parser, _DIALECT, place, notes)
