@@ -19,6 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sadsl
+import sadsl.interop
 from sadsl.checks import analyse
 from sadsl.checks.hoa.labels import label_region
 from sadsl.checks.hoa.read import read_graph

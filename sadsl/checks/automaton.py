@@ -186,13 +186,7 @@ class AutomatonChecks(LocationChecks):
                     r = guard_regions[id(e.guard)] = region_of(e.guard, space, env)
                 src, dst = index[e.src], index[e.dst]
                 if r.empty:
-                    self.warn(
-                        "W302",
-                        f"the guard of {format_name(e.src)} -> {format_name(e.dst)} is empty "
-                        "within the declared domain; the edge is never taken",
-                        e.guard.span or e.span,
-                        "check the guard's constants and regions",
-                    )
+                    self._never_taken(e)
                 explicit_regions.setdefault(src, []).append(r)
                 explicit_guards.setdefault(src, []).append(e.guard)
                 explicit[src, dst] = explicit[src, dst] | r if (src, dst) in explicit else r
@@ -216,13 +210,7 @@ class AutomatonChecks(LocationChecks):
                         disj = Or(disj, g)
                     guard = Not(disj)
                 if r.empty:
-                    self.warn(
-                        "W302",
-                        f"the 'else' of {format_name(e.src)} is empty: the other guards "
-                        "already cover the whole domain",
-                        e.guard.span or e.span,
-                        "remove the 'else' edge",
-                    )
+                    self._never_taken(e)
                 _merge(merged, src, dst, guard, r, e.span)
         except RegionTooComplex as err:
             span = (
@@ -316,3 +304,19 @@ class AutomatonChecks(LocationChecks):
             return None
         exprs = {r.name: r.expr for r in self.spec.regions if r.name in env}
         return SymbolicAutomaton(space, tuple(names), initial, accepting, tuple(edges), env, exprs)
+
+    def _never_taken(self, e: Edge) -> None:
+        """W302: the guard of ``e`` (or its ``else``) is empty within the declared domain."""
+        if isinstance(e.guard, Else):
+            msg = (
+                f"the 'else' of {format_name(e.src)} is empty: the other guards "
+                "already cover the whole domain"
+            )
+            hint = "remove the 'else' edge"
+        else:
+            msg = (
+                f"the guard of {format_name(e.src)} -> {format_name(e.dst)} is empty "
+                "within the declared domain; the edge is never taken"
+            )
+            hint = "check the guard's constants and regions"
+        self.warn("W302", msg, e.guard.span or e.span, hint)

@@ -11,7 +11,7 @@ from lark import Lark, Token
 from lark.exceptions import UnexpectedInput
 
 from ..errors import SourceFile, SpecSyntaxError
-from .lark_errors import Dialect, TokenPlace, span_at, translate
+from .lark_errors import Dialect, TokenPlace, previous_token, span_at, translate
 
 __all__ = ["HEADER_TERMINALS", "hoa_syntax_error"]
 
@@ -79,14 +79,11 @@ def _token_hint(tok: Token, expected: set[str], previous: str | None, text: str)
 
 
 def _previous(err: UnexpectedInput) -> str | None:
-    state = getattr(err, "state", None)
-    stack = getattr(state, "value_stack", None)
-    if stack:
-        top = stack[-1]
-        if isinstance(top, Token):
-            return str(top)
-        return ""  # a subtree: something came before
-    return None
+    """The text of the token before the error; "" after a subtree; None at the start."""
+    if not getattr(getattr(err, "state", None), "value_stack", None):
+        return None
+    tok = previous_token(err)
+    return "" if tok is None else str(tok)
 
 
 _DIALECT = Dialect(
