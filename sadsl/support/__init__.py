@@ -1,1 +1,3 @@
 """Cross-cutting support for every stage: safe file output and small performance helpers."""
+
+__all__: list[str] = []
