@@ -259,13 +259,7 @@ class _Reader(LabelRules):
             return None, None
         for s in starts:
             if len(s.states) > 1:
-                self.error(
-                    "H017",
-                    "universal branching (alternation) is not supported: the initial state is "
-                    "the conjunction " + "&".join(map(str, s.states)),
-                    s.span,
-                    "sadsl reads automata without alternation; start in one state",
-                )
+                self.alternation("the initial state is", s.states, s.span, "; start in one state")
         if len(starts) > 1:
             listed = ", ".join("&".join(map(str, s.states)) for s in starts)
             self.error(

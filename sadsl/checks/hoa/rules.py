@@ -93,6 +93,17 @@ class LabelRules(Collector):
 
     auto: HoaAutomaton
 
+    def alternation(self, what: str, states: Sequence[int], span: Span | None, fix: str) -> None:
+        """H017: ``what`` the conjunction of ``states`` (universal branching); the hint
+        ends with ``fix``."""
+        self.error(
+            "H017",
+            f"universal branching (alternation) is not supported: {what} the conjunction "
+            + "&".join(map(str, states)),
+            span,
+            f"sadsl reads automata without alternation{fix}",
+        )
+
     def set_out_of_range(self, number: int, count: int, span: Span | None) -> None:
         raise NotImplementedError  # pragma: no cover - defined by the reader
 
@@ -243,13 +254,7 @@ class LabelRules(Collector):
                 self.label_ok(s.label, n_aps, defined, set())
             for i, e in enumerate(s.edges):
                 if len(e.targets) > 1:
-                    self.error(
-                        "H017",
-                        "universal branching (alternation) is not supported: the edge goes "
-                        "to the conjunction " + "&".join(map(str, e.targets)),
-                        e.span,
-                        "sadsl reads automata without alternation: one target per edge",
-                    )
+                    self.alternation("the edge goes to", e.targets, e.span, ": one target per edge")
                     continue
                 if e.label is not None:
                     self.label_ok(e.label, n_aps, defined, set())
