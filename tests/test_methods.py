@@ -110,9 +110,9 @@ def _reach_with(extra: str) -> str:
 def test_a_method_of_ones_own_with_its_own_constant_trains_from_a_task_file(
     lifted: object,
 ) -> None:
-    from sadsl.api import parse_task
     from sadsl.rl.product import build_product
     from sadsl.rl.rewards import reward_tables
+    from sadsl.rl.tasks.loading import parse_task
 
     assert method_names()[-1] == "lifted" and get_method("lifted").constants[0].name == "lift"
     task = parse_task(_reach_with('methods = ["sparse", "lifted"]\nlift = 2.5'), "t.toml")

@@ -1,4 +1,4 @@
-"""Checks of automata: locations, guards, determinism, completeness, terminal acceptance."""
+"""Checks of automata: location names, guards, the merged edges, reachability."""
 
 from __future__ import annotations
 
@@ -18,22 +18,18 @@ from ..regions import (
     RegionTooComplex,
     Space,
     region_of,
-    witness,
 )
-from ..symbolic import SymbolicAutomaton, SymbolicEdge, format_point
-from ..syntax.printer import format_name, format_negation
-from .base import _MAX_OVERLAPS, _did_you_mean, _merge, _q
-from .declarations import DeclarationChecks
+from ..symbolic import SymbolicAutomaton, SymbolicEdge
+from ..syntax.printer import format_name
+from .base import _did_you_mean, _merge, _q
+from .location import LocationChecks
 
 __all__ = ["AutomatonChecks"]
 
 
-def _conjunct(text: str) -> str:
-    """Parenthesise a negation that would not bind as one conjunct."""
-    return f"({text})" if (" | " in text or " -> " in text) and not text.startswith("!(") else text
+class AutomatonChecks(LocationChecks):
+    """Locations, guards, the merged edges and reachability of an explicit automaton."""
 
-
-class AutomatonChecks(DeclarationChecks):
     def automaton(
         self,
         auto: Automaton,
@@ -190,13 +186,7 @@ class AutomatonChecks(DeclarationChecks):
                     r = guard_regions[id(e.guard)] = region_of(e.guard, space, env)
                 src, dst = index[e.src], index[e.dst]
                 if r.empty:
-                    self.warn(
-                        "W302",
-                        f"the guard of {format_name(e.src)} -> {format_name(e.dst)} is empty "
-                        "within the declared domain; the edge is never taken",
-                        e.guard.span or e.span,
-                        "check the guard's constants and regions",
-                    )
+                    self._never_taken(e)
                 explicit_regions.setdefault(src, []).append(r)
                 explicit_guards.setdefault(src, []).append(e.guard)
                 explicit[src, dst] = explicit[src, dst] | r if (src, dst) in explicit else r
@@ -220,13 +210,7 @@ class AutomatonChecks(DeclarationChecks):
                         disj = Or(disj, g)
                     guard = Not(disj)
                 if r.empty:
-                    self.warn(
-                        "W302",
-                        f"the 'else' of {format_name(e.src)} is empty: the other guards "
-                        "already cover the whole domain",
-                        e.guard.span or e.span,
-                        "remove the 'else' edge",
-                    )
+                    self._never_taken(e)
                 _merge(merged, src, dst, guard, r, e.span)
         except RegionTooComplex as err:
             span = (
@@ -321,110 +305,18 @@ class AutomatonChecks(DeclarationChecks):
         exprs = {r.name: r.expr for r in self.spec.regions if r.name in env}
         return SymbolicAutomaton(space, tuple(names), initial, accepting, tuple(edges), env, exprs)
 
-    def location(
-        self,
-        q: int,
-        name: LocName,
-        names: list[LocName],
-        by_src: dict[int, list[SymbolicEdge]],
-        explicit: list[tuple[int, Region, SymbolicEdge]],
-        has_else: bool,
-        index: dict[LocName, int],
-        accepting: frozenset[int],
-        space: Space,
-        span: Span | None,
-        has_edges: bool,
-    ) -> bool:
-        """Determinism, completeness and terminal acceptance of one location.
-
-        An ``else`` region is disjoint from the explicit guards and completes the location
-        by construction, so only explicit guards are compared, and a location with an
-        ``else`` is complete.
-        """
-        ok = True
-        out = by_src.get(q, [])
-        overlaps = 0
-        for i in range(len(explicit)):
-            for j in range(i + 1, len(explicit)):
-                a_r, b_r = explicit[i][1], explicit[j][1]
-                both = self.meets.get((id(a_r), id(b_r)))
-                if both is None:
-                    both = self.meets[id(a_r), id(b_r)] = a_r & b_r
-                if both.empty:
-                    continue
-                overlaps += 1
-                ok = False
-                if overlaps > _MAX_OVERLAPS:
-                    continue
-                pt = witness(both)
-                assert pt is not None
-                first, second = explicit[i][2], explicit[j][2]
-                a, b = names[first.dst], names[second.dst]
-                self.error(
-                    "E305",
-                    f"location {_q(name)} is not deterministic: the guards of "
-                    f"{format_name(name)} -> {format_name(a)} and "
-                    f"{format_name(name)} -> {format_name(b)} overlap",
-                    second.span,
-                    f"make them disjoint, e.g. add '& {_conjunct(format_negation(first.guard))}' "
-                    f"to the guard of {format_name(name)} -> {format_name(b)}",
-                    (f"both hold at {format_point(space, pt)}",),
-                )
-        if overlaps > _MAX_OVERLAPS:
-            self.error(
-                "E305",
-                f"location {_q(name)} has {overlaps - _MAX_OVERLAPS} more overlapping "
-                "pair(s) of guards",
-                explicit[0][2].span,
-                "only the first few overlaps of a location are shown",
+    def _never_taken(self, e: Edge) -> None:
+        """W302: the guard of ``e`` (or its ``else``) is empty within the declared domain."""
+        if isinstance(e.guard, Else):
+            msg = (
+                f"the 'else' of {format_name(e.src)} is empty: the other guards "
+                "already cover the whole domain"
             )
-        missing = space.empty()
-        if not has_else and not space.empty_domain:
-            key = tuple(id(e.region) for e in out)
-            got = self.missing.get(key)
-            if got is None:
-                got = space.full()
-                for e in out:
-                    got = got - e.region
-                self.missing[key] = got
-            missing = got
-        if not missing.empty:
-            pt = witness(missing)
-            assert pt is not None
-            if has_edges:
-                what = "is not complete"
-                stay = f"{format_name(name)} -> {format_name(name)} on else"
-                hint = f"add '{stay}' to stay put otherwise"
-            else:
-                what = "has no outgoing edge"
-                alt = _did_you_mean(name, [n for n in names if n != name and by_src.get(index[n])])
-                hint = (
-                    f"{alt} (otherwise give {format_name(name)} edges, e.g. "
-                    f"'{format_name(name)} -> {format_name(name)} on true')"
-                    if alt
-                    else f"give it edges, e.g. '{format_name(name)} -> {format_name(name)} on true'"
-                )
-            self.error(
-                "E306",
-                f"location {_q(name)} {what}: no guard holds at {format_point(space, pt)}",
-                span,
-                hint,
+            hint = "remove the 'else' edge"
+        else:
+            msg = (
+                f"the guard of {format_name(e.src)} -> {format_name(e.dst)} is empty "
+                "within the declared domain; the edge is never taken"
             )
-            ok = False
-        if q in accepting:
-            for e in out:
-                if e.dst in accepting:
-                    continue
-                pt = witness(e.region)
-                assert pt is not None
-                self.error(
-                    "E307",
-                    f"edge {format_name(name)} -> {format_name(names[e.dst])} leaves the "
-                    "accepting set (the automaton must be terminally accepting)",
-                    e.span,
-                    f"accepting locations are sinks: e.g. '{format_name(name)} -> "
-                    f"{format_name(name)} on true'",
-                    (f"it is taken at {format_point(space, pt)}",),
-                )
-                ok = False
-        return ok
+            hint = "check the guard's constants and regions"
+        self.warn("W302", msg, e.guard.span or e.span, hint)

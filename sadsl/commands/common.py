@@ -187,7 +187,7 @@ def formula_limits(args: argparse.Namespace) -> Iterator[None]:
 def err(text: str) -> None:
     """Print a message to stderr, control characters escaped (a file name holding ESC
     must not drive the terminal; tabs stay, for the carets under a source line)."""
-    from ..support.text import visible
+    from ..errors import visible
 
     print(visible(text, keep="\n\t"), file=sys.stderr)
 
@@ -231,7 +231,7 @@ def task_path(name_or_path: str) -> Path:
 
 def load_spec(path: str, *, check: bool = True) -> Spec:
     """Parse (and check) a spec file; SadslError propagates to the CLI's handler."""
-    from ..api import parse
+    from ..checks.stages import parse
 
     return parse(read_spec_text(path), path, check=check)
 
@@ -308,8 +308,8 @@ def load_task_args(
     """The task of ``args.task`` with ``--set`` (and the ``shorthands``: attribute ->
     (option, SECTION.KEY), e.g. ``{"horizon": ("--horizon", "env.horizon")}``) applied;
     its warnings are printed on stderr."""
-    from ..api import load_task
     from ..errors import render_diagnostic
+    from ..rl.tasks.loading import load_task
 
     given = [parse_override(t) for t in getattr(args, "overrides", [])]
     for attr, (option, key) in (shorthands or {}).items():

@@ -22,8 +22,8 @@ import gymnasium as gym
 from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils import RecordConstructorArgs
 
-from ..api import load_task
 from ..rl.tasks import Task, find_task
+from ..rl.tasks.loading import load_task
 from .envs import FiniteMDPEnv, Observation, StateObs
 from .options import check_gamma, check_observe_time, check_timeout, fail, unknown_keywords
 from .shaping import method_constants, shaping_method_names

@@ -1,6 +1,6 @@
 """The body rules of the HOA format: aliases, state numbers, labels, edges (H013-H022).
 
-:class:`LabelRules` is the base of the reader in :mod:`sadsl.interop.hoa_format`; it also
+:class:`LabelRules` is the base of the reader in :mod:`sadsl.checks.hoa.read`; it also
 defines the checked result, :class:`HoaGraph`, and its :class:`Transition` records.
 """
 
@@ -10,8 +10,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ..errors import Diagnostic, SourceFile, Span
-from ..syntax.hoa_model import (
+from ...errors import SourceFile, Span
+from ...syntax.hoa_model import (
     HeaderItem,
     HoaAlias,
     HoaAutomaton,
@@ -24,6 +24,7 @@ from ..syntax.hoa_model import (
     LabelNot,
     LabelOr,
 )
+from ..collector import Collector
 
 __all__ = ["MAX_LABEL_NODES", "AcceptanceKind", "HoaGraph", "LabelRules", "Transition"]
 
@@ -45,7 +46,7 @@ class Transition:
 
 @dataclass(frozen=True)
 class HoaGraph:
-    """One HOA automaton within the subset sadsl reads (see :mod:`sadsl.interop.hoa_format`)."""
+    """One HOA automaton within the subset sadsl reads (see :mod:`sadsl.checks.hoa.read`)."""
 
     name: str | None
     aps: tuple[str, ...]
@@ -87,23 +88,21 @@ def implicit_label(i: int, n_aps: int) -> Label:
     return LabelConst(True) if out is None else out
 
 
-class LabelRules:
+class LabelRules(Collector):
     """Diagnostics of the body; :attr:`auto` is the automaton being read."""
 
     auto: HoaAutomaton
 
-    def __init__(self) -> None:
-        self.diags: list[Diagnostic] = []
-
-    def error(
-        self,
-        code: str,
-        msg: str,
-        span: Span | None,
-        hint: str | None = None,
-        notes: tuple[str, ...] = (),
-    ) -> None:
-        self.diags.append(Diagnostic("error", code, msg, span, hint, notes))
+    def alternation(self, what: str, states: Sequence[int], span: Span | None, fix: str) -> None:
+        """H017: ``what`` the conjunction of ``states`` (universal branching); the hint
+        ends with ``fix``."""
+        self.error(
+            "H017",
+            f"universal branching (alternation) is not supported: {what} the conjunction "
+            + "&".join(map(str, states)),
+            span,
+            f"sadsl reads automata without alternation{fix}",
+        )
 
     def set_out_of_range(self, number: int, count: int, span: Span | None) -> None:
         raise NotImplementedError  # pragma: no cover - defined by the reader
@@ -255,13 +254,7 @@ class LabelRules:
                 self.label_ok(s.label, n_aps, defined, set())
             for i, e in enumerate(s.edges):
                 if len(e.targets) > 1:
-                    self.error(
-                        "H017",
-                        "universal branching (alternation) is not supported: the edge goes "
-                        "to the conjunction " + "&".join(map(str, e.targets)),
-                        e.span,
-                        "sadsl reads automata without alternation: one target per edge",
-                    )
+                    self.alternation("the edge goes to", e.targets, e.span, ": one target per edge")
                     continue
                 if e.label is not None:
                     self.label_ok(e.label, n_aps, defined, set())
