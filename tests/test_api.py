@@ -12,10 +12,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 import sadsl
 
-ROOT = Path(__file__).resolve().parents[1]
 SUBPACKAGES = ["compile", "render", "rl", "logic", "checks", "syntax", "gym", "experiments"]
 
 _PROBE = """

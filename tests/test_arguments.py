@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from paths import ROOT
 
 import sadsl
 from sadsl.compile import CompiledSpec
@@ -37,7 +38,6 @@ from sadsl.support.arguments import (
 )
 from sadsl.support.sizes import format_bytes, parse_size
 
-ROOT = Path(__file__).resolve().parents[1]
 SEQ = sadsl.load(ROOT / "specs" / "sequential.sa")
 COMPILED = sadsl.compile_spec(SEQ)
 THERMO = sadsl.compile_spec(sadsl.load(ROOT / "specs" / "examples" / "thermostat.sa"))

@@ -16,9 +16,9 @@ from __future__ import annotations
 import re
 import sys
 from fractions import Fraction
-from pathlib import Path
 
 import pytest
+from paths import REPO
 
 from sadsl.checks import analyse
 from sadsl.cli import main
@@ -28,7 +28,6 @@ from sadsl.regions import Point, Region, Space, contains, region_of
 from sadsl.syntax import decode_source
 from sadsl.syntax import parse as parse_syntax
 
-REPO = Path(__file__).resolve().parents[1]
 CORPUS = REPO / "tests" / "bad_specs"
 CASES = sorted(p.stem for p in CORPUS.glob("*.sa"))
 MIN_CASES = 40

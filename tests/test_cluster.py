@@ -14,13 +14,13 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from paths import ROOT
 
 from sadsl.cli import main
 
 pytest.importorskip("distributed")
 pytest.importorskip("dask_jobqueue")
 
-ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = ROOT / "tests" / "golden" / "cluster"
 TINY = ["--methods", "sparse,symbolic", "--seeds", "0,100", "--episodes-scale", "0.02"]
 TINY += ["--configurations", "exact"]

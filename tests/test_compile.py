@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 
 import sadsl
 from sadsl.checks import analyse
@@ -17,7 +18,6 @@ from sadsl.errors import CompileError
 from sadsl.regions import contains, enumerate_points, set_distance, vpd
 from sadsl.symbolic import SymbolicAutomaton
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 

@@ -17,6 +17,7 @@ from typing import Any
 import jsonschema
 import numpy as np
 import pytest
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import main
@@ -28,7 +29,6 @@ from sadsl.errors import CompiledFileError, CompileError
 from sadsl.schemas import schema, schema_text
 from sadsl.support.sizes import format_bytes
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 GOLDEN = sorted((ROOT / "tests" / "golden" / "compiled").glob("*.json"))
 SEQ_DOC = json.loads((ROOT / "tests" / "golden" / "compiled" / "sequential.json").read_text())

@@ -12,18 +12,17 @@ from __future__ import annotations
 import copy
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import jsonschema
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from paths import GOLDEN_COMPILED as GOLDEN
 
 from sadsl.compile import CompiledSpec
 from sadsl.errors import CompiledFileError, SadslError
 from sadsl.schemas import schema
 
-GOLDEN = Path(__file__).resolve().parent / "golden" / "compiled"
 SOURCES = {
     name: json.loads((GOLDEN / f"{name}.json").read_text())
     for name in (

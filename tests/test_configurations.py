@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from paths import SPECS
 
 import sadsl
 from sadsl import load_task
@@ -23,7 +24,6 @@ from sadsl.rl.rewards import reward_tables
 from sadsl.rl.tasks import EpsilonSchedule, LearningRate, TrainConfig
 from sadsl.rl.tasks.loading import parse_task
 
-SPECS = Path(__file__).resolve().parents[1] / "specs"
 TASKS = ("reach", "recurrence", "sequential", "branching")
 
 

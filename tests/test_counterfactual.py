@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from paths import SPECS
 
 from sadsl import load_task
 from sadsl.errors import NotApplicableError
@@ -19,8 +20,6 @@ from sadsl.rl.learners.counterfactual import make_cf_engine
 from sadsl.rl.learners.qlearning import kernel_inputs
 from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
-
-SPECS = Path(__file__).resolve().parents[1] / "specs"
 
 TINY_SA = """spec tiny
 var x : int [0, 3]

@@ -16,11 +16,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 from sadsl.cli import build_parser, main
 from sadsl.errors import TaskError
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 

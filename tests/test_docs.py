@@ -26,12 +26,12 @@ from pathlib import Path
 
 import pytest
 from doc_console import mismatch, normalise
+from paths import ROOT
 
 from sadsl.checks import analyse
 from sadsl.errors import SadslError
 from sadsl.syntax import parse
 
-ROOT = Path(__file__).resolve().parents[1]
 DOCS = sorted([ROOT / "README.md", *(ROOT / "docs").glob("*.md")])
 _FENCE = re.compile(r"^```(\w*)\s*$")
 _MARK = re.compile(r"<!--\s*(expect-error|exit\s+(\d+))\s*-->")

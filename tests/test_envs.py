@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import main
@@ -31,7 +32,6 @@ from sadsl.rl.learners import (
 )
 from sadsl.rl.tasks.loading import parse_task
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 TOY_TASKS = ["frozenlake", "taxi", "cliffwalking"]
 

@@ -9,13 +9,13 @@ exact values.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from paths import SPECS
 
 from sadsl import load_task
 from sadsl.experiments.run import train
@@ -34,7 +34,6 @@ from sadsl.rl.learners.tables import ProductTables, start_cumulative
 from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
-SPECS = Path(__file__).resolve().parents[1] / "specs"
 PAPER = ["reach", "recurrence", "sequential", "branching"]
 
 

@@ -12,12 +12,12 @@ import time
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 from sadsl.cli import main
 from sadsl.experiments.run import CURVE_COLUMNS
 from sadsl.experiments.sweep.plan import plan_jobs
 
-ROOT = Path(__file__).resolve().parents[1]
 TASKS = ["reach", "recurrence", "sequential", "branching"]
 
 

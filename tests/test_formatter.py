@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 from strategies import specs
 
 from sadsl.cli import main
@@ -33,7 +34,6 @@ from sadsl.ir import (
 )
 from sadsl.syntax import format_source, format_spec, parse, parse_with_layout
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").rglob("*.sa"))
 
 MESSY = """\

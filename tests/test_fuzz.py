@@ -24,6 +24,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from paths import REPO
 from test_bad_specs import edge_regions, witness_problems
 
 import sadsl
@@ -36,7 +37,6 @@ from sadsl.syntax import decode_source, format_spec
 from sadsl.syntax import parse as parse_syntax
 from sadsl.syntax.printer import RESERVED
 
-REPO = Path(__file__).resolve().parents[1]
 GOOD_SPECS = sorted((REPO / "specs").rglob("*.sa"))
 GOOD_TEXTS = [p.read_text(encoding="utf-8") for p in GOOD_SPECS]
 SMALL_SPEC = """spec "é small"

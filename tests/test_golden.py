@@ -11,12 +11,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import main
 from sadsl.compile.layout import dumps
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").rglob("*.sa"))
 GOLDEN = ROOT / "tests" / "golden" / "compiled"
 

@@ -11,7 +11,6 @@ import sys
 import textwrap
 import zlib
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,7 @@ gym = pytest.importorskip("gymnasium")
 
 from gridtasks import grid_of  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
+from paths import ROOT  # noqa: E402
 
 import sadsl  # noqa: E402
 import sadsl.gym  # noqa: E402
@@ -38,7 +38,6 @@ from sadsl.gym import (  # noqa: E402
 from sadsl.rl import build_product, get_method, reward_tables  # noqa: E402
 from sadsl.rl.envs.gridworld import GridWorld  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 TASKS = list(TASK_IDS)
 

@@ -12,6 +12,8 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from paths import ROOT  # noqa: E402
+
 import sadsl  # noqa: E402
 import sadsl.gym  # noqa: E402
 from sadsl.gym import (  # noqa: E402
@@ -23,7 +25,6 @@ from sadsl.gym import (  # noqa: E402
 )
 from sadsl.rl.envs.gridworld import GridWorld  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 pytestmark = [

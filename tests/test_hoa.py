@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import re
 import sys
-from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 
 import sadsl
 import sadsl.interop
@@ -31,7 +31,6 @@ from sadsl.syntax import parse
 from sadsl.syntax.hoa import make_hoa_parser, parse_hoa
 from sadsl.syntax.hoa_model import HoaOther, HoaProperties, LabelAlias
 
-ROOT = Path(__file__).resolve().parents[1]
 GOOD = ROOT / "tests" / "hoa" / "good"
 BAD = ROOT / "tests" / "hoa" / "bad"
 GOOD_CASES = sorted(p.stem for p in GOOD.glob("*.sa"))

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import main
@@ -24,7 +25,6 @@ from sadsl.errors import InputError, OutputError, TaskError
 from sadsl.support.inputs import read_input, track_inputs
 from sadsl.support.outputs import atomic_write_text
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 

@@ -20,9 +20,10 @@ from sadsl.errors import SadslError, TaskError
 from sadsl.experiments.run import train
 
 gym = pytest.importorskip("gymnasium")
+from paths import ROOT  # noqa: E402
+
 import sadsl.gym  # noqa: E402  (registers the ids)
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 REACH = "sadsl/Reach-v0"
 

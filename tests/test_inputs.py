@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import main
@@ -32,7 +33,6 @@ from sadsl.rl.tasks.train_table import configuration_keys, train_keys
 from sadsl.schemas import schema
 from sadsl.support.values import MAX_EPISODES, MAX_HORIZON
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 GOOD = """\

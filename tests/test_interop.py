@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 from strategies import NAMES, predicates
 
 import sadsl
@@ -34,7 +35,6 @@ from sadsl.symbolic import SymbolicAutomaton
 from sadsl.syntax import format_spec, parse
 from sadsl.syntax.hoa import parse_hoa
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").rglob("*.sa"))
 IDS = [str(p.relative_to(ROOT / "specs")) for p in SPECS]
 

@@ -24,11 +24,11 @@ greedy policies on the model.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from paths import SPECS
 
 from sadsl import load_task
 from sadsl.rl import build_product, solve_product
@@ -36,7 +36,6 @@ from sadsl.rl.learners.qlearning import KernelInputs, kernel_inputs
 from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
-SPECS = Path(__file__).resolve().parents[1] / "specs"
 TASKS = ["reach", "recurrence", "sequential", "branching"]
 METHODS = ["sparse", "symbolic", "lavaei"]
 EXACT = {

@@ -1,14 +1,17 @@
-"""The import rules of STYLE.md: data flows one way; lower layers never import higher ones.
+"""The import rules of STYLE.md: data flows one way; no module imports a layer above its own.
 
-    text -> syntax -> ir -> checks -> compile -> {render, export, rl} -> experiments
-                                                                      -> serve (the playground)
+    errors -> support -> ir -> {syntax, regions} -> {logic, symbolic} -> checks -> compile
+        -> {render, interop, rl} -> {gym, experiments} -> {serve, sadsl} -> commands -> cli
 
-``ir``, ``regions`` and ``errors`` know nothing of lark, numpy, graphviz or RL; only
-``syntax/`` touches lark (the ``.sa`` and the HOA parsers); ``rl``
-works from compiled tables: it never imports the parser, the public facade, ``render``,
-``gym`` or ``experiments``; ``serve`` (the playground) sits on top, beside the CLI, and only
-``sadsl.commands.serve`` imports it; heavy optional packages are imported lazily; and no two
-modules of sadsl import each other, directly or through others.
+:data:`LAYERS` lists the rooms of the package from the bottom up; a module may import its
+own room and the rooms of lower layers, never a room beside it (a sibling) nor one above
+it.  Every import counts, with no exception: at module level, inside a function (a lazy
+import is part of the design) and under ``if TYPE_CHECKING`` (a type is a dependency too).
+Inside ``rl/`` and ``experiments/`` the same rule holds for their parts
+(:data:`PART_LAYERS`: the reward methods are a leaf, the sweep and the analysis sit on
+the single run).  Only ``syntax/`` touches lark, only the ``serve`` command imports the
+playground, heavy optional packages load lazily, and no two modules import each other,
+directly or through others.  docs/architecture.md draws the same map.
 """
 
 from __future__ import annotations
@@ -16,98 +19,50 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import networkx as nx
 import pytest
+from paths import PKG
 
-PKG = Path(__file__).resolve().parents[1] / "sadsl"
-
-# module (or package prefix) -> sadsl modules it must not import (at any depth of the file)
-FORBIDDEN: dict[str, set[str]] = {
-    "sadsl.ir": {
-        "sadsl.syntax",
-        "sadsl.checks",
-        "sadsl.compile",
-        "sadsl.rl",
-        "sadsl.render",
-        "sadsl.gym",
-        "sadsl.logic",
-    },
-    "sadsl.errors": {
-        "sadsl.ir",
-        "sadsl.syntax",
-        "sadsl.checks",
-        "sadsl.compile",
-        "sadsl.rl",
-        "sadsl.render",
-    },
-    "sadsl.regions": {
-        "sadsl.syntax",
-        "sadsl.checks",
-        "sadsl.compile",
-        "sadsl.rl",
-        "sadsl.render",
-        "sadsl.gym",
-    },
-    "sadsl.boxes": {
-        "sadsl.ir",
-        "sadsl.regions",
-        "sadsl.syntax",
-        "sadsl.checks",
-        "sadsl.compile",
-        "sadsl.rl",
-        "sadsl.render",
-        "sadsl.gym",
-    },
-    "sadsl.syntax": {
-        "sadsl.checks",
-        "sadsl.compile",
-        "sadsl.rl",
-        "sadsl.render",
-        "sadsl.gym",
-        "sadsl.logic",
-    },
-    "sadsl.checks": {"sadsl.compile", "sadsl.rl", "sadsl.render", "sadsl.gym"},
-    "sadsl.logic": {"sadsl.compile", "sadsl.rl", "sadsl.render", "sadsl.gym", "sadsl.checks"},
-    "sadsl.compile": {"sadsl.rl", "sadsl.render", "sadsl.gym"},
-    "sadsl.render": {"sadsl.gym"},
-    "sadsl.rl": {
-        "sadsl.render",
-        "sadsl.gym",
-        "sadsl.experiments",
-        "sadsl.syntax",
-        "sadsl.api",
-        "sadsl.commands",
-        "sadsl.cli",
-    },
-    "sadsl.experiments": {"sadsl.gym", "sadsl.commands", "sadsl.cli"},
-    "sadsl.gym": {"sadsl.experiments", "sadsl.commands", "sadsl.cli"},
-    "sadsl.serve": {"sadsl.commands", "sadsl.cli", "sadsl.gym", "sadsl.notebook"},
-    # HOA in and out: reading (parse, format rules, binding) sits below the checks, which call
-    # it; only the public api (from_hoa, to_hoa) and the writer reach the checks or logic.
-    "sadsl.interop": {"sadsl.rl", "sadsl.render", "sadsl.gym", "sadsl.experiments"},
-    "sadsl.interop.hoa_format": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
-    "sadsl.interop.hoa_rules": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
-    "sadsl.interop.hoa_labels": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
-    "sadsl.interop.hoa_bind": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
-    "sadsl.interop.hoa_terminal": {"sadsl.checks", "sadsl.compile", "sadsl.logic"},
-    "sadsl.interop.hoa_atoms": {"sadsl.checks", "sadsl.compile"},
-    "sadsl.interop.hoa_write": {"sadsl.checks", "sadsl.compile"},
-    "sadsl.support": {
-        "sadsl.ir",
-        "sadsl.syntax",
-        "sadsl.checks",
-        "sadsl.logic",
-        "sadsl.compile",
-        "sadsl.rl",
-        "sadsl.render",
-        "sadsl.gym",
-        "sadsl.experiments",
-    },
+#: The rooms of sadsl, one tuple per layer, from the bottom up.  The rooms of one layer are
+#: siblings: neither imports the other.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("sadsl._version", "sadsl.errors"),
+    ("sadsl.support",),
+    ("sadsl.ir", "sadsl.schemas"),
+    ("sadsl.syntax", "sadsl.regions"),
+    ("sadsl.logic", "sadsl.symbolic"),
+    ("sadsl.checks",),
+    ("sadsl.compile",),
+    ("sadsl.render", "sadsl.interop", "sadsl.rl"),
+    ("sadsl.gym", "sadsl.experiments"),
+    ("sadsl.serve", "sadsl"),  # the playground; the one public facade (sadsl/__init__.py)
+    ("sadsl.commands",),
+    ("sadsl.cli",),
+    ("sadsl.__main__",),
+)
+#: The parts of a room, from the bottom up (the same rule one level down); the room's
+#: ``__init__`` stands above its parts.
+PART_LAYERS: dict[str, tuple[tuple[str, ...], ...]] = {
+    "sadsl.rl": (
+        ("sadsl.rl.methods", "sadsl.rl.envs"),
+        ("sadsl.rl.tasks",),
+        ("sadsl.rl.product",),
+        ("sadsl.rl.rewards",),
+        ("sadsl.rl.learners",),
+        ("sadsl.rl.solving",),
+    ),
+    "sadsl.experiments": (
+        ("sadsl.experiments.limits",),
+        ("sadsl.experiments.progress",),
+        ("sadsl.experiments.run",),
+        ("sadsl.experiments.sweep", "sadsl.experiments.bench"),
+        ("sadsl.experiments.analysis",),
+    ),
 }
 THIRD_PARTY_TOP_LEVEL = {  # packages that may be imported at module level, per layer
     "sadsl.ir": set(),
     "sadsl.errors": set(),
     "sadsl.regions": set(),
-    "sadsl.boxes": set(),
     "sadsl.checks": set(),
     "sadsl.logic": set(),
     "sadsl.logic.robustness": {"numpy"},  # STL robustness is numpy; sadsl.logic stays light
@@ -128,102 +83,161 @@ HEAVY = {
     "distributed",
     "dask_jobqueue",
 }
+STDLIB = {
+    "abc",
+    "collections",
+    "dataclasses",
+    "difflib",
+    "fractions",
+    "functools",
+    "itertools",
+    "json",
+    "math",
+    "re",
+    "typing",
+    "importlib",
+    "pathlib",
+    "contextlib",
+    "enum",
+    "os",
+    "errno",
+    "tempfile",
+    "gc",
+    "contextvars",
+    "threading",
+    "stat",
+    "numbers",
+    "sys",
+    "tomllib",
+    "unicodedata",
+}
 
 
-def modules() -> list[tuple[str, Path]]:
-    out = []
+def modules() -> dict[str, Path]:
+    out = {}
     for path in sorted(PKG.rglob("*.py")):
-        rel = path.relative_to(PKG.parent).with_suffix("")
-        parts = list(rel.parts)
+        parts = list(path.relative_to(PKG.parent).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts = parts[:-1]
-        out.append((".".join(parts), path))
+        out[".".join(parts)] = path
     return out
-
-
-def imports(path: Path, name: str) -> tuple[set[str], set[str]]:
-    """(every module imported anywhere in the file, those imported at module level)."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
-    everywhere: set[str] = set()
-    top: set[str] = set()
-    for node in ast.walk(tree):
-        found: list[str] = []
-        if isinstance(node, ast.Import):
-            found = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[: len(base) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
-            found = [mod]
-        everywhere.update(found)
-    for node in tree.body:
-        if isinstance(node, ast.Import | ast.ImportFrom):
-            top.update(imports_of_stmt(node, package))
-    return everywhere, top
-
-
-def imports_of_stmt(node: ast.Import | ast.ImportFrom, package: str) -> set[str]:
-    if isinstance(node, ast.Import):
-        return {a.name for a in node.names}
-    if node.level:
-        base = package.split(".")
-        base = base[: len(base) - (node.level - 1)]
-        return {".".join(base + ([node.module] if node.module else []))}
-    return {node.module or ""}
 
 
 MODULES = modules()
 
 
-@pytest.mark.parametrize(("name", "path"), MODULES, ids=[m for m, _ in MODULES])
-def test_import_rules(name: str, path: Path) -> None:
-    everywhere, top = imports(path, name)
-    for layer, banned in FORBIDDEN.items():
-        if name == layer or name.startswith(layer + "."):
-            bad = {m for m in everywhere for b in banned if m == b or m.startswith(b + ".")}
-            assert not bad, f"{name} imports {sorted(bad)}"
+def _imported(node: ast.Import | ast.ImportFrom, package: str) -> list[str]:
+    """The modules one import statement names (``from . import x``: ``x`` where it is a
+    module of sadsl)."""
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names]
+    if node.level:
+        base = package.split(".")
+        base = base[: len(base) - (node.level - 1)]
+        mod = ".".join(base + ([node.module] if node.module else []))
+    else:
+        mod = node.module or ""
+    return [mod, *(f"{mod}.{a.name}" for a in node.names if f"{mod}.{a.name}" in MODULES)]
+
+
+def imports(name: str) -> tuple[set[str], set[str]]:
+    """(every module the file imports, anywhere and of any kind; those imported at module
+    level)."""
+    path = MODULES[name]
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    everywhere = {
+        m
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Import | ast.ImportFrom)
+        for m in _imported(node, package)
+    }
+    top = {
+        m
+        for node in tree.body
+        if isinstance(node, ast.Import | ast.ImportFrom)
+        for m in _imported(node, package)
+    }
+    return everywhere, top
+
+
+def sadsl_imports(name: str) -> set[str]:
+    """The modules of sadsl that ``name`` imports (the nearest existing module of a dotted
+    name), itself and its own parent packages left out."""
+    out = set()
+    for m in imports(name)[0]:
+        if m != "sadsl" and not m.startswith("sadsl."):
+            continue
+        while m not in MODULES and "." in m:
+            m = m.rsplit(".", 1)[0]
+        if m != name and not (m != "sadsl" and name.startswith(m + ".")):
+            out.add(m)
+    return out
+
+
+def _place(name: str, layers: tuple[tuple[str, ...], ...]) -> tuple[int, str] | None:
+    """(layer index, room) of ``name``: its longest matching room."""
+    found = [
+        (len(room), i, room)
+        for i, layer in enumerate(layers)
+        for room in layer
+        if name == room or name.startswith(room + ".")
+    ]
+    if not found:
+        return None
+    _, i, room = max(found)
+    return i, room
+
+
+def _violation(source: str, target: str, layers: tuple[tuple[str, ...], ...]) -> str | None:
+    a, b = _place(source, layers), _place(target, layers)
+    if a is None or b is None or a[1] == b[1]:
+        return None
+    if b[0] > a[0]:
+        return f"{source} (layer {a[0]}) imports {target}, a layer above (layer {b[0]})"
+    if b[0] == a[0]:
+        return f"{source} imports its sibling {target} ({a[1]} and {b[1]} share layer {a[0]})"
+    return None
+
+
+def test_every_module_has_a_room() -> None:
+    homeless = [m for m in MODULES if _place(m, LAYERS) is None]
+    assert not homeless, f"add these to LAYERS: {homeless}"
+    for room, parts in PART_LAYERS.items():
+        inside = [m for m in MODULES if m.startswith(room + ".")]
+        assert inside and all(_place(m, parts) for m in inside), (room, inside)
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_import_points_up_or_sideways(name: str) -> None:
+    problems = []
+    for target in sorted(sadsl_imports(name)):
+        problems.append(_violation(name, target, LAYERS))
+        for room, parts in PART_LAYERS.items():
+            if name.startswith(room + ".") and target.startswith(room + "."):
+                problems.append(_violation(name, target, parts))
+    assert not [p for p in problems if p], [p for p in problems if p]
+
+
+def test_the_layer_rule_refuses_what_it_should() -> None:
+    """The rule itself, on made-up arrows: up, sideways, within a room's parts."""
+    assert _violation("sadsl.rl.product", "sadsl.gym.envs", LAYERS)  # up
+    assert _violation("sadsl.rl.product", "sadsl.render.dot", LAYERS)  # a sibling
+    assert _violation("sadsl.experiments.run", "sadsl", LAYERS)  # the facade
+    assert _violation("sadsl.rl.methods.base", "sadsl.rl.tasks", PART_LAYERS["sadsl.rl"])
+    assert not _violation("sadsl.rl.tasks.files", "sadsl.rl.methods", PART_LAYERS["sadsl.rl"])
+    assert not _violation("sadsl.gym.envs", "sadsl.rl.envs", LAYERS)
+    assert not _violation("sadsl.checks.base", "sadsl.checks.collector", LAYERS)  # one room
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_third_party_imports(name: str) -> None:
+    _, top = imports(name)
     layers = [k for k in THIRD_PARTY_TOP_LEVEL if name == k or name.startswith(k + ".")]
     for layer in sorted(layers, key=len)[-1:]:  # the most specific rule applies
-        allowed = THIRD_PARTY_TOP_LEVEL[layer]
-        if True:
-            third = {
-                m.split(".")[0] for m in top if not m.startswith("sadsl") and m != "__future__"
-            }
-            stdlib = {
-                "abc",
-                "collections",
-                "dataclasses",
-                "difflib",
-                "fractions",
-                "functools",
-                "itertools",
-                "json",
-                "math",
-                "re",
-                "typing",
-                "importlib",
-                "pathlib",
-                "contextlib",
-                "enum",
-                "os",
-                "errno",
-                "tempfile",
-                "gc",
-                "contextvars",
-                "threading",
-                "stat",
-                "numbers",
-                "sys",
-                "tomllib",
-                "unicodedata",
-            }
-            assert third <= allowed | stdlib, (
-                f"{name} imports {sorted(third - allowed - stdlib)} at module level"
-            )
+        third = {m.split(".")[0] for m in top if not m.startswith("sadsl") and m != "__future__"}
+        allowed = THIRD_PARTY_TOP_LEVEL[layer] | STDLIB
+        assert third <= allowed, f"{name} imports {sorted(third - allowed)} at module level"
     heavy_top = {m.split(".")[0] for m in top} & HEAVY
     # sadsl.gym is the optional Gymnasium integration itself; numba loads behind a guard.
     if name not in ("sadsl.rl.learners.jit",) and not name.startswith("sadsl.gym"):
@@ -231,55 +245,23 @@ def test_import_rules(name: str, path: Path) -> None:
 
 
 def test_only_the_serve_command_imports_the_playground() -> None:
-    for name, path in MODULES:
-        everywhere, _ = imports(path, name)
-        if any(m == "sadsl.serve" or m.startswith("sadsl.serve.") for m in everywhere):
+    for name in MODULES:
+        if any(m == "sadsl.serve" or m.startswith("sadsl.serve.") for m in imports(name)[0]):
             assert name.startswith("sadsl.serve") or name == "sadsl.commands.serve", name
 
 
 def test_only_syntax_imports_lark() -> None:
-    for name, path in MODULES:
-        everywhere, _ = imports(path, name)
-        if any(m == "lark" or m.startswith("lark.") for m in everywhere):
+    for name in MODULES:
+        if any(m == "lark" or m.startswith("lark.") for m in imports(name)[0]):
             assert name.startswith("sadsl.syntax"), name
 
 
-def _runtime_imports(path: Path, name: str) -> set[str]:
-    """The sadsl modules a file imports when it runs (not under ``if TYPE_CHECKING``),
-    anywhere in the file (lazy imports inside functions count: they are part of the design)."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
-    type_only: set[int] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            for sub in node.body:
-                type_only.update(id(n) for n in ast.walk(sub))
-    known = {m for m, _ in MODULES}
-    out: set[str] = set()
-    for node in ast.walk(tree):
-        if id(node) in type_only or not isinstance(node, ast.Import | ast.ImportFrom):
-            continue
-        for mod in imports_of_stmt(node, package):
-            if isinstance(node, ast.ImportFrom):
-                # "from . import x" may name a submodule
-                for alias in node.names:
-                    if f"{mod}.{alias.name}" in known:
-                        out.add(f"{mod}.{alias.name}")
-            if mod in known:
-                out.add(mod)
-    return {m for m in out if m != name}
-
-
 def test_no_import_cycles() -> None:
-    """Every strongly connected component of sadsl's import graph is a single module."""
-    import networkx as nx
-
+    """Every strongly connected component of sadsl's import graph (every import, type-only
+    and lazy ones included) is a single module."""
     graph = nx.DiGraph()
-    for name, path in MODULES:
+    for name in MODULES:
         graph.add_node(name)
-        for target in _runtime_imports(path, name):
-            # a package imports its parent's __init__ implicitly; that is not a design edge
-            if not name.startswith(target + "."):
-                graph.add_edge(name, target)
+        graph.add_edges_from((name, target) for target in sadsl_imports(name))
     cycles = [sorted(c) for c in nx.strongly_connected_components(graph) if len(c) > 1]
     assert not cycles, f"import cycles: {cycles}"

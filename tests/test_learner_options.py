@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from paths import SPECS
 
 from sadsl import load_task
 from sadsl.errors import NotApplicableError, TaskError
@@ -21,8 +22,6 @@ from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 from sadsl.rl.tasks import EpsilonSchedule, LearningRate, TrainConfig
 from sadsl.rl.tasks.loading import parse_task
-
-SPECS = Path(__file__).resolve().parents[1] / "specs"
 
 OPTIONS: dict[str, dict[str, Any]] = {
     "double": {"learner": "double"},

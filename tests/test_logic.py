@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 from strategies import trace_holds
 
 import sadsl
@@ -47,7 +48,6 @@ from sadsl.regions import Point, Region, Space, contains, enumerate_points, regi
 from sadsl.symbolic import SymbolicAutomaton
 from sadsl.syntax import format_expr, format_spec, parse
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 # -- helpers ---------------------------------------------------------------------------------

@@ -8,12 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import build_parser
 from sadsl.rl.methods import get_method, method_names, methods
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_registry_lists_every_method_module_in_display_order() -> None:

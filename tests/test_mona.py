@@ -31,6 +31,7 @@ from typing import Any
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 from strategies import eval_pred
 
 from sadsl.ir import (
@@ -55,7 +56,6 @@ from sadsl.logic import translate_formula
 from sadsl.regions import Region, Space, region_of, witness
 from sadsl.syntax import format_expr, parse
 
-ROOT = Path(__file__).resolve().parents[1]
 MONA = shutil.which("mona")
 
 

@@ -6,15 +6,14 @@ import shutil
 import subprocess
 import sys
 import types
-from pathlib import Path
 from typing import Any
 
 import pytest
+from paths import ROOT
 
 import sadsl
 from sadsl.render import notebook
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 

@@ -25,13 +25,13 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 from sadsl.cli import main
 from sadsl.errors import OutputError, SadslError
 from sadsl.support import outputs
 from sadsl.support.outputs import atomic_write_bytes, atomic_write_text
 
-ROOT = Path(__file__).resolve().parents[1]
 SEQ = str(ROOT / "specs" / "sequential.sa")
 ROOT_USER = os.geteuid() == 0
 

@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from gridtasks import grid_of
+from paths import GOLDEN_DOT as GOLDEN
+from paths import ROOT
 
 import sadsl
 from sadsl.cli import main
@@ -38,9 +40,7 @@ from sadsl.render import (
 )
 from sadsl.render.dot import PNG_DPI
 
-ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
-GOLDEN = Path(__file__).resolve().parent / "golden" / "dot"
 SPEC_FILES = sorted(SPECS.rglob("*.sa"))
 SVG = "{http://www.w3.org/2000/svg}"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

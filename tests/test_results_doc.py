@@ -5,9 +5,8 @@ disagree with the data (issue 14)."""
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
+from paths import DOCS
 
 
 def _tables(text: str, header: str) -> list[str]:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 from gridtasks import grid_of
+from paths import ROOT
 
 import sadsl
 from sadsl import load_task
@@ -29,7 +29,6 @@ from sadsl.rl.learners.qlearning import kernel_inputs, make_engine
 from sadsl.rl.methods import get_method
 from sadsl.rl.rewards import reward_tables
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 TASKS = ["reach", "recurrence", "sequential", "branching"]
 

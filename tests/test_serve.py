@@ -16,9 +16,9 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 from serving import Limits, need, post, request, running
 
-ROOT = Path(__file__).resolve().parents[1]
 SLOW = (  # its check takes minutes: a nested bounded formula over three regions
     "var x : int [0, 9]\nregion A = x >= 5\nregion B = x <= 2\nregion C = x == 4\n"
     "formula G[0,40] (F[0,20] A & F[0,20] B & F[0,20] C)\n"

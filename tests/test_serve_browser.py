@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from paths import ROOT
 from serving import need, running
 
-ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("SADSL_CHROMIUM", "/usr/bin/chromium")
 ARGS = [
     "--headless",

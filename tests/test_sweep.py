@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from paths import ROOT
 
 from sadsl.cli import main
 from sadsl.errors import (
@@ -30,7 +31,6 @@ from sadsl.experiments.sweep.driver import run_sweep
 from sadsl.experiments.sweep.executors import ExecutorBackend
 from sadsl.experiments.sweep.plan import Job, plan_jobs, read_plan
 
-ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--methods", "sparse,symbolic", "--seeds", "0,100", "--episodes-scale", "0.02"]
 TINY += ["--configurations", "exact"]
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
+from paths import ROOT
 from strategies import formulas, predicates, specs
 
 from sadsl.checks import analyse
@@ -31,7 +32,6 @@ from sadsl.ir import (
 from sadsl.syntax import format_expr, format_number, format_spec, parse
 from sadsl.syntax.parser import make_parser
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").rglob("*.sa"))
 
 

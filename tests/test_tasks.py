@@ -6,13 +6,13 @@ from pathlib import Path
 
 import pytest
 from gridtasks import grid_of
+from paths import ROOT
 
 from sadsl import load_task
 from sadsl.errors import TaskError
 from sadsl.rl import build_product
 from sadsl.rl.tasks.loading import parse_task
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 
 GOOD = """

@@ -17,6 +17,7 @@ import pytest
 from gridtasks import grid_of
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 from strategies import trace_holds
 
 import sadsl
@@ -88,7 +89,6 @@ def train_taumdp(
         tau_learner.STATE_LIMIT = saved
 
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
 INF = math.inf
 

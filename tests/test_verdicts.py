@@ -191,11 +191,10 @@ def test_configuration_is_a_dimension_of_tables_and_verdicts(tmp_path: Path) -> 
     assert "| paper | symbolic | 4 |" in md and "| exact | sparse | 4 |" in md
 
 
-def test_the_bundled_claims_cite_the_paper() -> None:
-    paper = Path(__file__).resolve().parents[2] / "shared" / "paper"
+def test_the_bundled_claims_cite_the_paper(root: Path) -> None:
+    paper = root.parent / "shared" / "paper"
     claims = bundled_claims()
     assert {c.task for c in claims} == {"reach", "recurrence", "sequential", "branching"}
-    root = Path(__file__).resolve().parents[1]
     ours = [c for c in claims if c.source.startswith("docs/")]  # sadsl's own (issue 26)
     for c in ours:
         name, line = c.source.split(":")
