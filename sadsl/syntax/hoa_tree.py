@@ -7,7 +7,6 @@ the two limits that protect later stages: nesting depth and the length of a numb
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
 from typing import Any, cast
 
 from lark import Token, Tree
@@ -42,7 +41,7 @@ from .hoa_model import (
     LabelNot,
     LabelOr,
 )
-from .lalr import SpanBuilder, first_token
+from .lalr import SpanBuilder, bottom_up, first_token
 
 __all__ = ["MAX_HOA_DEPTH", "MAX_INT", "MAX_INT_CHARS", "HoaLimit", "tree_to_hoa"]
 
@@ -240,28 +239,18 @@ class _Builder(SpanBuilder):
 
 def tree_to_hoa(tree: Tree[Token], source: SourceFile) -> HoaFile:
     """Transform bottom-up; raises HoaLimit past MAX_HOA_DEPTH or on a number >= MAX_INT."""
-    builder = _Builder(source)
-    results: dict[int, Any] = {}
-    stack: list[tuple[Tree[Token], int, bool]] = [(tree, 0, False)]
-    while stack:
-        node, depth, expanded = stack.pop()
-        if not expanded:
-            if depth > MAX_HOA_DEPTH:
-                raise HoaLimit("depth", first_token(node))
-            stack.append((node, depth, True))
-            for child in node.children:
-                if isinstance(child, Tree):
-                    # [0 | 1 | 2 | ...] is a flat list, not nesting (as in .sa files)
-                    flat = child.data == node.data and node.data in _CHAINS
-                    stack.append((child, depth if flat else depth + 1, False))
-                elif (
-                    isinstance(child, Token)
-                    and child.type == "INT"
-                    and (len(child) > MAX_INT_CHARS or int(child) >= MAX_INT)
-                ):
-                    raise HoaLimit("number", child)
-            continue
-        args = [results.pop(id(c)) if isinstance(c, Tree) else c for c in node.children]
-        method: Callable[..., Any] = getattr(builder, node.data)
-        results[id(node)] = method(*args)
-    return cast(HoaFile, results[id(tree)])
+
+    def number(tok: Token) -> None:
+        if tok.type == "INT" and (len(tok) > MAX_INT_CHARS or int(tok) >= MAX_INT):
+            raise HoaLimit("number", tok)
+
+    built = bottom_up(
+        tree,
+        _Builder(source),
+        max_depth=MAX_HOA_DEPTH,
+        too_deep=lambda node: HoaLimit("depth", first_token(node)),
+        # [0 | 1 | 2 | ...] is a flat list, not nesting (as in .sa files)
+        flat=lambda node, child: child.data == node.data and node.data in _CHAINS,
+        check_token=number,
+    )
+    return cast(HoaFile, built)

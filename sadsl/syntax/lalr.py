@@ -3,6 +3,7 @@ and the spans of tokens and of built nodes."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Collection
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -11,7 +12,7 @@ from lark import Lark, Token, Tree
 
 from ..errors import SourceFile, Span
 
-__all__ = ["SpanBuilder", "first_token", "grammar_text", "lalr_parser"]
+__all__ = ["SpanBuilder", "bottom_up", "first_token", "grammar_text", "lalr_parser"]
 
 
 def grammar_text(name: str) -> str:
@@ -37,6 +38,48 @@ def lalr_parser(name: str, strict: bool = False, **options: Any) -> Lark:
         strict=strict,
         **options,
     )
+
+
+def bottom_up(
+    tree: Tree[Token],
+    builder: object,
+    *,
+    max_depth: int,
+    too_deep: Callable[[Tree[Token]], Exception],
+    flat: Callable[[Tree[Token], Tree[Token]], bool],
+    check_token: Callable[[Token], None],
+    skip: Collection[str] = (),
+) -> Any:
+    """``builder.RULE(*children)`` on every node of ``tree``, children first, without
+    recursion (the depth limit protects the later stages); the result at the root.
+
+    A child for which ``flat(node, child)`` holds is no level deeper than its node (a
+    chain of one operator, a declaration); past ``max_depth`` levels ``too_deep(node)``
+    is raised.  ``check_token`` sees every token before any node is built (it raises on
+    one it refuses); tokens of the types in ``skip`` are not passed to the builder.
+    """
+    results: dict[int, Any] = {}
+    stack: list[tuple[Tree[Token], int, bool]] = [(tree, 0, False)]
+    while stack:
+        node, depth, expanded = stack.pop()
+        if not expanded:
+            if depth > max_depth:
+                raise too_deep(node)
+            stack.append((node, depth, True))
+            for child in node.children:
+                if isinstance(child, Tree):
+                    stack.append((child, depth if flat(node, child) else depth + 1, False))
+                elif isinstance(child, Token):
+                    check_token(child)
+            continue
+        args = [
+            results.pop(id(child)) if isinstance(child, Tree) else child
+            for child in node.children
+            if not (isinstance(child, Token) and child.type in skip)
+        ]
+        method: Callable[..., Any] = getattr(builder, node.data)
+        results[id(node)] = method(*args)
+    return results[id(tree)]
 
 
 def first_token(node: Tree[Token] | Token) -> Token | None:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from collections.abc import Callable
 from fractions import Fraction
 from typing import Any, cast
 
@@ -41,7 +40,7 @@ from ..ir import (
     Variable,
     VarKind,
 )
-from .lalr import SpanBuilder, first_token
+from .lalr import SpanBuilder, bottom_up, first_token
 
 __all__ = ["MAX_DEPTH", "MAX_NUMBER_CHARS", "TransformLimit", "tree_to_spec"]
 
@@ -280,38 +279,29 @@ def tree_to_spec(tree: Tree[Token], source: SourceFile) -> Spec:
     (a chain of one binary operator counts as one level) and for number literals longer
     than MAX_NUMBER_CHARS.
     """
-    builder = _Builder(source)
-    results: dict[int, Any] = {}
-    stack: list[tuple[Tree[Token], int, bool]] = [(tree, 0, False)]
-    while stack:
-        node, depth, expanded = stack.pop()
-        if not expanded:
-            if depth > MAX_DEPTH:
-                tok = first_token(node)
-                raise TransformLimit(
-                    "depth", tok.line or 1 if tok else 1, tok.column or 1 if tok else 1
-                )
-            stack.append((node, depth, True))
-            for child in node.children:
-                if isinstance(child, Tree):
-                    # A chain of one operator (a & b & c, a -> b -> c) is one level, not
-                    # one per operand: it is a flat list, not nesting.
-                    chained = child.data == node.data and node.data in _CHAINS
-                    # Declarations are no level: n nested parentheses are n levels.
-                    flat = chained or node.data in _DECLARATIONS
-                    stack.append((child, depth if flat else depth + 1, False))
-                elif (
-                    isinstance(child, Token)
-                    and child.type == "NUMBER"
-                    and len(child) > MAX_NUMBER_CHARS
-                ):
-                    raise TransformLimit("number", child.line or 1, child.column or 1, len(child))
-            continue
-        args = [
-            results.pop(id(child)) if isinstance(child, Tree) else child
-            for child in node.children
-            if not (isinstance(child, Token) and child.type == "_NL")
-        ]
-        method: Callable[..., Any] = getattr(builder, node.data)
-        results[id(node)] = method(*args)
-    return cast(Spec, results[id(tree)])
+
+    def too_deep(node: Tree[Token]) -> TransformLimit:
+        tok = first_token(node)
+        return TransformLimit("depth", tok.line or 1 if tok else 1, tok.column or 1 if tok else 1)
+
+    def flat(node: Tree[Token], child: Tree[Token]) -> bool:
+        # A chain of one operator (a & b & c, a -> b -> c) is one level, not one per
+        # operand: it is a flat list, not nesting.  Declarations are no level: n nested
+        # parentheses are n levels.
+        chained = child.data == node.data and node.data in _CHAINS
+        return chained or node.data in _DECLARATIONS
+
+    def number(tok: Token) -> None:
+        if tok.type == "NUMBER" and len(tok) > MAX_NUMBER_CHARS:
+            raise TransformLimit("number", tok.line or 1, tok.column or 1, len(tok))
+
+    built = bottom_up(
+        tree,
+        _Builder(source),
+        max_depth=MAX_DEPTH,
+        too_deep=too_deep,
+        flat=flat,
+        check_token=number,
+        skip=("_NL",),
+    )
+    return cast(Spec, built)
