@@ -42,24 +42,7 @@ from fractions import Fraction
 import numpy as np
 from numpy.typing import NDArray
 
-from ..ir import (
-    Always,
-    And,
-    BoolConst,
-    Bounds,
-    CmpOp,
-    Compare,
-    Eventually,
-    Expr,
-    Implies,
-    Next,
-    Not,
-    Or,
-    RegionRef,
-    Spec,
-    Until,
-    is_temporal,
-)
+from .. import ir
 
 __all__ = [
     "Signal",
@@ -72,45 +55,52 @@ __all__ = [
 
 Signal = NDArray[np.float64]  # [batch, n]: ρ(φ, trace b, position i)
 _INF = math.inf
-_MIRROR: dict[CmpOp, CmpOp] = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}
+_MIRROR: dict[ir.CmpOp, ir.CmpOp] = {
+    "<": ">",
+    "<=": ">=",
+    ">": "<",
+    ">=": "<=",
+    "==": "==",
+    "!=": "!=",
+}
 
 
-def spec_regions(spec: Spec) -> dict[str, Expr]:
+def spec_regions(spec: ir.Spec) -> dict[str, ir.Expr]:
     """The spec's region definitions, name -> expression."""
     return {r.name: r.expr for r in spec.regions}
 
 
-def horizon(expr: Expr, regions: Mapping[str, Expr] | None = None) -> int | None:
+def horizon(expr: ir.Expr, regions: Mapping[str, ir.Expr] | None = None) -> int | None:
     """hrz(φ): how many positions after ``i`` the value at ``i`` depends on (None: unbounded).
 
     ``hrz(X φ) = 1 + hrz(φ)``, ``hrz(F[a,b] φ) = hrz(G[a,b] φ) = b + hrz(φ)``,
     ``hrz(φ U[a,b] ψ) = b + max(hrz(φ), hrz(ψ))``; predicates have horizon 0.
     """
     match expr:
-        case Not(a):
+        case ir.Not(a):
             return horizon(a, regions)
-        case And(a, b) | Or(a, b) | Implies(a, b):
+        case ir.And(a, b) | ir.Or(a, b) | ir.Implies(a, b):
             ha, hb = horizon(a, regions), horizon(b, regions)
             return None if ha is None or hb is None else max(ha, hb)
-        case Next(a):
+        case ir.Next(a):
             h = horizon(a, regions)
             return None if h is None else 1 + h
-        case Eventually(a, bd) | Always(a, bd):
+        case ir.Eventually(a, bd) | ir.Always(a, bd):
             h = horizon(a, regions)
             return None if h is None or bd is None else int(bd.hi) + h
-        case Until(a, b, bd):
+        case ir.Until(a, b, bd):
             ha, hb = horizon(a, regions), horizon(b, regions)
             return None if ha is None or hb is None or bd is None else int(bd.hi) + max(ha, hb)
-        case RegionRef(name) if regions is not None and name in regions:
+        case ir.RegionRef(name) if regions is not None and name in regions:
             return horizon(regions[name], regions)
     return 0
 
 
 def robustness(
-    expr: Expr,
+    expr: ir.Expr,
     trace: Sequence[Sequence[int | float | Fraction]],
     names: Sequence[str],
-    regions: Mapping[str, Expr] | None = None,
+    regions: Mapping[str, ir.Expr] | None = None,
     at: int = 0,
 ) -> float:
     """ρ(expr, trace, at); ``trace[i]`` is a valuation in the order of ``names``."""
@@ -121,10 +111,10 @@ def robustness(
 
 
 def robustness_signal(
-    expr: Expr,
+    expr: ir.Expr,
     values: NDArray[np.float64],
     names: Sequence[str],
-    regions: Mapping[str, Expr] | None = None,
+    regions: Mapping[str, ir.Expr] | None = None,
 ) -> Signal:
     """ρ at every position of a batch of equal-length traces.
 
@@ -137,10 +127,10 @@ def robustness_signal(
 
 
 def robustness_bounds(
-    expr: Expr,
+    expr: ir.Expr,
     points: NDArray[np.float64],
     names: Sequence[str],
-    regions: Mapping[str, Expr] | None = None,
+    regions: Mapping[str, ir.Expr] | None = None,
 ) -> tuple[float, float]:
     """A sound interval ``[lo, hi]`` for ρ(expr) on traces whose valuations are rows of
     ``points``, at positions where every window the formula reads exists.
@@ -150,23 +140,23 @@ def robustness_bounds(
     """
     ev = _Evaluator(points[None], names, regions or {})
 
-    def rng(e: Expr) -> tuple[float, float]:
-        if not is_temporal(e):
+    def rng(e: ir.Expr) -> tuple[float, float]:
+        if not ir.is_temporal(e):
             r = ev(e)
             return float(r.min()), float(r.max())
         match e:
-            case Not(a):
+            case ir.Not(a):
                 lo, hi = rng(a)
                 return -hi, -lo
-            case And(a, b):
+            case ir.And(a, b):
                 (la, ha), (lb, hb) = rng(a), rng(b)
                 return min(la, lb), min(ha, hb)
-            case Or(a, b) | Implies(a, b):
-                (la, ha), (lb, hb) = rng(Not(a) if isinstance(e, Implies) else a), rng(b)
+            case ir.Or(a, b) | ir.Implies(a, b):
+                (la, ha), (lb, hb) = rng(ir.Not(a) if isinstance(e, ir.Implies) else a), rng(b)
                 return max(la, lb), max(ha, hb)
-            case Next(a) | Eventually(a) | Always(a):
+            case ir.Next(a) | ir.Eventually(a) | ir.Always(a):
                 return rng(a)
-            case Until(a, b):
+            case ir.Until(a, b):
                 (la, _), (lb, hb) = rng(a), rng(b)
                 return min(la, lb), hb
         raise TypeError(f"not a formula node: {e!r}")
@@ -201,7 +191,7 @@ class _Evaluator:
     """Bottom-up evaluation of one formula over a batch; region signals are memoised."""
 
     def __init__(
-        self, values: NDArray[np.float64], names: Sequence[str], regions: Mapping[str, Expr]
+        self, values: NDArray[np.float64], names: Sequence[str], regions: Mapping[str, ir.Expr]
     ) -> None:
         self.values = values
         self.index = {name: i for i, name in enumerate(names)}
@@ -209,55 +199,55 @@ class _Evaluator:
         self.memo: dict[str, Signal] = {}
         self.shape = values.shape[:2]
 
-    def __call__(self, e: Expr) -> Signal:
+    def __call__(self, e: ir.Expr) -> Signal:
         n = self.shape[1]
         match e:
-            case BoolConst(v):
+            case ir.BoolConst(v):
                 return np.full(self.shape, _INF if v else -_INF)
-            case Compare(var, op, k, var_first):
+            case ir.Compare(var, op, k, var_first):
                 if var not in self.index:
                     raise ValueError(f"unknown variable {var!r} (the trace has {list(self.index)})")
                 x = self.values[:, :, self.index[var]]
                 return _atom(x, op if var_first else _MIRROR[op], k)
-            case RegionRef(name):
+            case ir.RegionRef(name):
                 if name not in self.memo:
                     if name not in self.regions:
                         raise ValueError(f"unknown region {name!r}")
                     self.memo[name] = self(self.regions[name])
                 return self.memo[name]
-            case Not(a):
+            case ir.Not(a):
                 return -self(a)
-            case And(a, b):
+            case ir.And(a, b):
                 return np.minimum(self(a), self(b))
-            case Or(a, b):
+            case ir.Or(a, b):
                 return np.maximum(self(a), self(b))
-            case Implies(a, b):
+            case ir.Implies(a, b):
                 return np.maximum(-self(a), self(b))
-            case Next(a):
+            case ir.Next(a):
                 out = np.full(self.shape, -_INF)
                 out[:, :-1] = self(a)[:, 1:]
                 return out
-            case Eventually(a, bd):
+            case ir.Eventually(a, bd):
                 lo, hi = _range(bd, n)
                 return _window(self(a), lo, hi, np.maximum, -_INF)
-            case Always(a, None):
+            case ir.Always(a, None):
                 return _window(self(a), 0, n - 1, np.minimum, _INF)
-            case Always(a, bd):
+            case ir.Always(a, bd):
                 lo, hi = _range(bd, n)
                 out = _window(self(a), lo, hi, np.minimum, _INF)
                 out[:, max(n - hi, 0) :] = -_INF  # i + hi >= n: the trace is too short
                 return out
-            case Until(a, b, bd):
+            case ir.Until(a, b, bd):
                 lo, hi = _range(bd, n)
                 return _until(self(a), self(b), lo, hi)
         raise TypeError(f"not a formula node: {e!r}")
 
 
-def _range(bd: Bounds | None, n: int) -> tuple[int, int]:
+def _range(bd: ir.Bounds | None, n: int) -> tuple[int, int]:
     return (0, n - 1) if bd is None else (int(bd.lo), int(bd.hi))
 
 
-def _atom(x: NDArray[np.float64], op: CmpOp, k: Fraction) -> Signal:
+def _atom(x: NDArray[np.float64], op: ir.CmpOp, k: Fraction) -> Signal:
     kf = float(k)
     if op in (">=", ">"):
         return x - kf

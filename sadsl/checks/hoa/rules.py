@@ -11,19 +11,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from ...errors import SourceFile, Span
-from ...syntax.hoa_model import (
-    HeaderItem,
-    HoaAlias,
-    HoaAutomaton,
-    HoaStates,
-    Label,
-    LabelAlias,
-    LabelAnd,
-    LabelAP,
-    LabelConst,
-    LabelNot,
-    LabelOr,
-)
+from ...syntax import hoa_model as hm
 from ..collector import Collector
 
 __all__ = ["MAX_LABEL_NODES", "AcceptanceKind", "HoaGraph", "LabelRules", "Transition"]
@@ -39,7 +27,7 @@ class Transition:
 
     src: int
     dst: int
-    label: Label
+    label: hm.Label
     accepting: bool
     span: Span | None = field(default=None, compare=False)
 
@@ -50,7 +38,7 @@ class HoaGraph:
 
     name: str | None
     aps: tuple[str, ...]
-    aliases: tuple[tuple[str, Label], ...]
+    aliases: tuple[tuple[str, hm.Label], ...]
     n_states: int
     state_names: tuple[str | None, ...]
     state_spans: tuple[Span | None, ...]
@@ -64,34 +52,34 @@ class HoaGraph:
     source: SourceFile | None = field(default=None, repr=False)
 
 
-def label_nodes(label: Label) -> Iterator[Label]:
+def label_nodes(label: hm.Label) -> Iterator[hm.Label]:
     """Every node of a label expression, pre-order, without recursion."""
     stack = [label]
     while stack:
         node = stack.pop()
         yield node
         match node:
-            case LabelNot(arg):
+            case hm.LabelNot(arg):
                 stack.append(arg)
-            case LabelAnd(left, right) | LabelOr(left, right):
+            case hm.LabelAnd(left, right) | hm.LabelOr(left, right):
                 stack.extend((right, left))
             case _:
                 pass
 
 
-def implicit_label(i: int, n_aps: int) -> Label:
+def implicit_label(i: int, n_aps: int) -> hm.Label:
     """The label of the i-th implicitly labelled edge: AP j holds iff bit j of i is set."""
-    out: Label | None = None
+    out: hm.Label | None = None
     for j in range(n_aps):
-        lit: Label = LabelAP(j) if i >> j & 1 else LabelNot(LabelAP(j))
-        out = lit if out is None else LabelAnd(out, lit)
-    return LabelConst(True) if out is None else out
+        lit: hm.Label = hm.LabelAP(j) if i >> j & 1 else hm.LabelNot(hm.LabelAP(j))
+        out = lit if out is None else hm.LabelAnd(out, lit)
+    return hm.LabelConst(True) if out is None else out
 
 
 class LabelRules(Collector):
     """Diagnostics of the body; :attr:`auto` is the automaton being read."""
 
-    auto: HoaAutomaton
+    auto: hm.HoaAutomaton
 
     def alternation(self, what: str, states: Sequence[int], span: Span | None, fix: str) -> None:
         """H017: ``what`` the conjunction of ``states`` (universal branching); the hint
@@ -108,9 +96,11 @@ class LabelRules(Collector):
         raise NotImplementedError  # pragma: no cover - defined by the reader
 
     # -- labels -------------------------------------------------------------------------------
-    def label_ok(self, label: Label, n_aps: int, defined: Sequence[str], later: set[str]) -> None:
+    def label_ok(
+        self, label: hm.Label, n_aps: int, defined: Sequence[str], later: set[str]
+    ) -> None:
         for node in label_nodes(label):
-            if isinstance(node, LabelAP) and node.index >= n_aps:
+            if isinstance(node, hm.LabelAP) and node.index >= n_aps:
                 have = "none" if n_aps == 0 else f"0..{n_aps - 1}"
                 self.error(
                     "H014",
@@ -118,7 +108,7 @@ class LabelRules(Collector):
                     node.span,
                     "labels number the atomic propositions of the 'AP:' line from 0",
                 )
-            elif isinstance(node, LabelAlias) and node.name not in defined:
+            elif isinstance(node, hm.LabelAlias) and node.name not in defined:
                 if node.name in later:
                     msg = f"alias {node.name} is used before its 'Alias:' line"
                     hint = "define an alias before the aliases that use it"
@@ -127,11 +117,13 @@ class LabelRules(Collector):
                     hint = f"define it in the header: 'Alias: {node.name} 0'"
                 self.error("H013", msg, node.span, hint)
 
-    def aliases(self, headers: Sequence[HeaderItem], n_aps: int) -> tuple[tuple[str, Label], ...]:
-        items = [h for h in headers if isinstance(h, HoaAlias)]
+    def aliases(
+        self, headers: Sequence[hm.HeaderItem], n_aps: int
+    ) -> tuple[tuple[str, hm.Label], ...]:
+        items = [h for h in headers if isinstance(h, hm.HoaAlias)]
         names = {a.name for a in items}
         defined: list[str] = []
-        out: list[tuple[str, Label]] = []
+        out: list[tuple[str, hm.Label]] = []
         first: dict[str, Span | None] = {}
         for a in items:
             if a.name in first:
@@ -155,7 +147,7 @@ class LabelRules(Collector):
         self, initial: int | None, start_span: Span | None
     ) -> tuple[int, tuple[str | None, ...], tuple[Span | None, ...]]:
         """The number of states, their names and spans; reports bad and missing numbers."""
-        header = next((h for h in self.auto.headers if isinstance(h, HoaStates)), None)
+        header = next((h for h in self.auto.headers if isinstance(h, hm.HoaStates)), None)
         used: list[tuple[int, Span | None]] = [(s.number, s.span) for s in self.auto.states]
         used += [(t, e.span) for s in self.auto.states for e in s.edges for t in e.targets]
         if initial is not None:
@@ -266,19 +258,20 @@ class LabelRules(Collector):
         return out, marked
 
     def label_size(
-        self, transitions: Sequence[Transition], aliases: Sequence[tuple[str, Label]]
+        self, transitions: Sequence[Transition], aliases: Sequence[tuple[str, hm.Label]]
     ) -> None:
         """Guard against exponential alias nesting: the expanded labels stay small."""
         size: dict[str, int] = {}
         for name, expr in aliases:
             size[name] = sum(
-                size.get(n.name, 1) if isinstance(n, LabelAlias) else 1 for n in label_nodes(expr)
+                size.get(n.name, 1) if isinstance(n, hm.LabelAlias) else 1
+                for n in label_nodes(expr)
             )
             size[name] = min(size[name], MAX_LABEL_NODES + 1)
         total = 0
         for t in transitions:
             total += sum(
-                size.get(n.name, 1) if isinstance(n, LabelAlias) else 1
+                size.get(n.name, 1) if isinstance(n, hm.LabelAlias) else 1
                 for n in label_nodes(t.label)
             )
             if total > MAX_LABEL_NODES:
