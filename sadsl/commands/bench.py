@@ -15,12 +15,8 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--task",
-        default="sequential",
-        metavar="TASK",
-        help="a task file or a bundled task's name (default: sequential)",
-    )
+    task = "a task file or a bundled task's name (default: sequential)"
+    add_option(p, "task", "--task", default="sequential", help=task)
     p.add_argument("--repeat", type=int, default=3, help="best of N for numba (default 3)")
     p.add_argument("--episodes", type=int, help="training episodes per measurement")
     p.add_argument(

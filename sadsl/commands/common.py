@@ -25,6 +25,7 @@ __all__ = [
     "EXIT_USAGE",
     "HelpFormatter",
     "UsageError",
+    "add_choice",
     "add_max_locations",
     "add_option",
     "add_options",
@@ -131,6 +132,11 @@ def add_option(
     command differs: ``add_option(p, "quiet", "-q", "--quiet", help=...)``)."""
     default_flags, keywords = _OPTIONS[name]
     p.add_argument(*(flags or default_flags), **{**keywords, **changes})
+
+
+def add_choice(p: argparse.ArgumentParser, flag: str, choices: tuple[str, ...], help: str) -> None:
+    """The option ``flag`` taking one of ``choices``, the first by default."""
+    p.add_argument(flag, choices=list(choices), default=choices[0], help=help)
 
 
 def add_options(p: argparse.ArgumentParser, *names: str) -> None:

@@ -19,20 +19,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     out = "write the JSON here, atomically (default: stdout; '-' is stdout too)"
     common.add_option(p, "output", metavar="OUT.json", help=out)
     common.add_options(p, "metric", "region_distance")
-    p.add_argument(
-        "--dense",
-        choices=["auto", "yes", "no"],
-        default="auto",
-        help="include the next/potential tables: auto (when they fit), yes (or fail), no "
-        "(default: auto)",
-    )
+    dense = "include the next/potential tables: auto (when they fit), yes (or fail), no"
+    common.add_choice(p, "--dense", ("auto", "yes", "no"), f"{dense} (default: auto)")
     p.add_argument("--compact", action="store_true", help="no indentation in the JSON")
-    p.add_argument(
-        "--tables",
-        choices=["json", "npz"],
-        default="json",
-        help="where the dense tables go: in the JSON (default), or a NAME.npz sidecar (needs -o)",
-    )
+    tables = "where the dense tables go: in the JSON (default), or a NAME.npz sidecar (needs -o)"
+    common.add_choice(p, "--tables", ("json", "npz"), tables)
     p.add_argument(
         "--max-table-memory",
         metavar="SIZE",

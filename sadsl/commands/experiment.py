@@ -20,12 +20,8 @@ QUICK_SEEDS = 5  # --quick runs each task's first seeds only
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "tasks",
-        nargs="*",
-        metavar="TASK",
-        help="task files or names (reach, recurrence, sequential, branching)",
-    )
+    tasks = "task files or names (reach, recurrence, sequential, branching)"
+    p.add_argument("tasks", nargs="*", metavar="TASK", help=tasks)
     from ..rl.methods import method_names
 
     p.add_argument("--methods", help="comma-separated subset of " + ",".join(method_names()))

@@ -8,24 +8,16 @@ from __future__ import annotations
 
 import argparse
 
-from .common import EXIT_OK, add_option, load_spec, task_path, write_output
+from .common import EXIT_OK, add_choice, add_option, load_spec, task_path, write_output
 
 __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "spec",
-        metavar="SPEC",
-        help="the .sa spec file to export, or a task file (.toml) or a bundled task's name",
-    )
-    p.add_argument(
-        "--format",
-        choices=["hoa"],
-        default="hoa",
-        help="hoa: a deterministic, complete Büchi automaton in the Hanoi Omega-Automata "
-        "format (the only format)",
-    )
+    spec = "the .sa spec file to export, or a task file (.toml) or a bundled task's name"
+    add_option(p, "spec", help=spec)
+    hoa = "a deterministic, complete Büchi automaton in the Hanoi Omega-Automata format"
+    add_choice(p, "--format", ("hoa",), f"hoa: {hoa} (the only format)")
     p.add_argument(
         "--plain",
         action="store_true",

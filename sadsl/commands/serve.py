@@ -15,12 +15,8 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "paths",
-        nargs="*",
-        metavar="SPEC_OR_TASK",
-        help="the .sa and .toml files (or folders of them) the page may open",
-    )
+    paths = "the .sa and .toml files (or folders of them) the page may open"
+    p.add_argument("paths", nargs="*", metavar="SPEC_OR_TASK", help=paths)
     p.add_argument(
         "--host",
         default="127.0.0.1",

@@ -33,13 +33,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default="",
         help="comma-separated: eta (per location), phi_sym (per edge) (default: none)",
     )
-    p.add_argument(
-        "--layout",
-        choices=["auto", "full", "compact"],
-        default="auto",
-        help="full: one node per location; compact: one column per eta level, edges "
-        "coloured by guard; auto: compact above 40 locations (default: auto)",
+    layout = (
+        "full: one node per location; compact: one column per eta level, edges coloured by "
+        "guard; auto: compact above 40 locations (default: auto)"
     )
+    common.add_choice(p, "--layout", ("auto", "full", "compact"), layout)
     p.add_argument(
         "--potential", action="store_true", help="draw Phi(s, q) heatmaps instead (png, svg, pdf)"
     )
