@@ -127,8 +127,8 @@ MODULES = modules()
 
 
 def _imported(node: ast.Import | ast.ImportFrom, package: str) -> list[str]:
-    """The modules one import statement names (``from . import x``: ``x`` where it is a
-    module of sadsl)."""
+    """The modules one import statement names (``from pkg import x``: ``pkg.x`` where it is
+    a module of sadsl, and ``pkg`` unless every name is a module)."""
     if isinstance(node, ast.Import):
         return [a.name for a in node.names]
     if node.level:
@@ -137,7 +137,10 @@ def _imported(node: ast.Import | ast.ImportFrom, package: str) -> list[str]:
         mod = ".".join(base + ([node.module] if node.module else []))
     else:
         mod = node.module or ""
-    return [mod, *(f"{mod}.{a.name}" for a in node.names if f"{mod}.{a.name}" in MODULES)]
+    submodules = [f"{mod}.{a.name}" for a in node.names if f"{mod}.{a.name}" in MODULES]
+    if len(submodules) == len(node.names):  # from . import ir: the module ir, not the package
+        return submodules
+    return [mod, *submodules]
 
 
 def imports(name: str) -> tuple[set[str], set[str]]:
@@ -228,6 +231,11 @@ def test_the_layer_rule_refuses_what_it_should() -> None:
     assert not _violation("sadsl.rl.tasks.files", "sadsl.rl.methods", PART_LAYERS["sadsl.rl"])
     assert not _violation("sadsl.gym.envs", "sadsl.rl.envs", LAYERS)
     assert not _violation("sadsl.checks.base", "sadsl.checks.collector", LAYERS)  # one room
+    from_ir = ast.parse("from .. import ir").body[0]
+    from_root = ast.parse("from .. import draw").body[0]
+    assert isinstance(from_ir, ast.ImportFrom) and isinstance(from_root, ast.ImportFrom)
+    assert _imported(from_ir, "sadsl.logic") == ["sadsl.ir"]  # a module, not the facade
+    assert _imported(from_root, "sadsl.logic") == ["sadsl"]  # a name of the facade
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))

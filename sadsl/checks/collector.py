@@ -27,6 +27,13 @@ class Collector:
     ) -> None:
         self.diags.append(Diagnostic("warning", code, msg, span, hint, notes))
 
+    def defined_twice(
+        self, code: str, what: str, span: Span | None, hint: str, first: Span | None
+    ) -> None:
+        """The error "``what`` is defined twice", pointing at the first definition too."""
+        notes = (f"first defined at {first.location()}",) if first else ()
+        self.error(code, f"{what} is defined twice", span, hint, notes)
+
     @property
     def has_errors(self) -> bool:
         return any(d.severity == "error" for d in self.diags)

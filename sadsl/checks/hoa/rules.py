@@ -127,14 +127,8 @@ class LabelRules(Collector):
         first: dict[str, Span | None] = {}
         for a in items:
             if a.name in first:
-                where = first[a.name]
-                self.error(
-                    "H013",
-                    f"alias {a.name} is defined twice",
-                    a.span,
-                    "the format forbids redefining an alias; rename one",
-                    (f"first defined at {where.location()}",) if where else (),
-                )
+                hint = "the format forbids redefining an alias; rename one"
+                self.defined_twice("H013", f"alias {a.name}", a.span, hint, first[a.name])
                 continue
             first[a.name] = a.span
             self.label_ok(a.expr, n_aps, defined, names - set(defined))
@@ -171,14 +165,8 @@ class LabelRules(Collector):
         seen: dict[int, Span | None] = {}
         for s in self.auto.states:
             if s.number in seen:
-                where = seen[s.number]
-                self.error(
-                    "H018",
-                    f"state {s.number} is defined twice",
-                    s.span,
-                    "give every state one 'State:' section",
-                    (f"first defined at {where.location()}",) if where else (),
-                )
+                hint = "give every state one 'State:' section"
+                self.defined_twice("H018", f"state {s.number}", s.span, hint, seen[s.number])
                 continue
             seen[s.number] = s.span
             if s.number < n:

@@ -4,44 +4,21 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal, Protocol
+from typing import Literal, TypeAlias
 
-if TYPE_CHECKING:
-    from ...support.values import Bounds
+from ..methods.base import Method
 
 __all__ = [
     "EpsilonSchedule",
     "LearningRate",
-    "MethodConstant",
-    "MethodDeclaration",
     "Methods",
     "TrainConfig",
 ]
 
 
-class MethodConstant(Protocol):
-    """A method's own constant as the task loader reads it (``[train] NAME = value``)."""
-
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def default(self) -> float: ...
-
-    @property
-    def bounds(self) -> Bounds: ...
-
-
-class MethodDeclaration(Protocol):
-    """What the task loader needs of a method: its constants."""
-
-    @property
-    def constants(self) -> tuple[MethodConstant, ...]: ...
-
-
 #: The methods a task may name, by name (the registry, :func:`sadsl.rl.methods.methods`,
 #: is passed in by the caller, as the spec loader is).
-Methods = Mapping[str, MethodDeclaration]
+Methods: TypeAlias = Mapping[str, Method]
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ import json
 from typing import Any
 
 from ...schemas import schema
-from .config import MethodConstant, Methods
+from ..methods.base import Constant
+from .config import Methods
 
 __all__ = ["task_schema", "task_schema_text"]
 
@@ -39,7 +40,7 @@ def task_schema_text(methods: Methods) -> str:
     return json.dumps(task_schema(methods), indent=2, ensure_ascii=False) + "\n"
 
 
-def _number(constant: MethodConstant) -> dict[str, Any]:
+def _number(constant: Constant) -> dict[str, Any]:
     """A constant's value as the schema states it: its type, bounds and default."""
     b = constant.bounds
     out: dict[str, Any] = {"type": "integer" if b.integer else "number"}
