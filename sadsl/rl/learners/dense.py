@@ -43,21 +43,9 @@ def _greedy_row(Q: Any, qi: int, u: float) -> int:
 
 
 @njit
-def _dense(
-    NS: Any,
-    P: Any,
-    ACC: Any,
-    STOP: Any,
-    STARTS: Any,
-    PROBS0: Any,
-    Q: Any,
-    pool: Any,
-    tis: bool,
-    n_states: int,
-    horizon: int,
-    n_actions: int,
-    n_outcomes: int,
-) -> float:
+def _dense(model: Any, Q: Any, pool: Any, sizes: Any) -> float:
+    NS, P, _CUM, ACC, STOP, _NEED, STARTS, PROBS0, _START_CUM = model
+    tis, n_states, horizon, n_actions, n_outcomes = sizes
     cur = np.zeros(n_states)
     nxt = np.zeros(n_states)
     for j in range(len(STARTS)):
@@ -98,7 +86,5 @@ def dense_exact_acceptance(
 ) -> float:
     """The exact acceptance probability of the greedy policy of a 2-D Q table, by a dense
     sweep (the previous evaluator)."""
-    t = tables
-    flags = (t.next_state, t.probs, t.accept, t.stop, t.starts, t.start_probs)
-    sizes = (t.n_states, t.horizon, t.n_actions, t.n_outcomes)
-    return float(_dense(*flags, np.ascontiguousarray(q), pool, time_in_state, *sizes))
+    q = np.ascontiguousarray(q)
+    return float(_dense(tables.arrays(), q, pool, tables.sizes(time_in_state)))

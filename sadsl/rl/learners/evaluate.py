@@ -153,29 +153,15 @@ def policy_q(policy: NDArray[np.int64], n_actions: int) -> NDArray[np.float64]:
 
 
 def rollouts_kernel(
-    NS: Any,
-    CUM: Any,
-    ACC: Any,
-    STOP: Any,
-    STARTS: Any,
-    START_CUM: Any,
-    Q: Any,
-    M: Any,
-    C: Any,
-    F: Any,
-    T: Any,
-    pool: Any,
-    tis: bool,
-    n_states: int,
-    horizon: int,
-    n_actions: int,
-    n_outcomes: int,
-    u: Any,
-    ustart: Any,
-    n_rollouts: int,
+    model: Any, greedy: Any, pool: Any, sizes: Any, u: Any, ustart: Any, n_rollouts: int
 ) -> int:
     """Accepted rollouts of the greedy policy; ``u[r * horizon + t]`` picks the outcome of
-    step t of rollout r and ``ustart[r]`` its start (several start states only)."""
+    step t of rollout r and ``ustart[r]`` its start (several start states only).  ``model``
+    and ``sizes`` are :meth:`ProductTables.arrays` and :meth:`ProductTables.sizes` (lists
+    for the reference engine), ``greedy`` the engine's ``(Q, M, C, F, T)``."""
+    NS, _P, CUM, ACC, STOP, _NEED, STARTS, _PROBS0, START_CUM = model
+    Q, M, C, F, T = greedy
+    tis, n_states, horizon, n_actions, n_outcomes = sizes
     masks = len(T) == len(C)  # the tie masks are kept (else: scan the Q row)
     accepted = 0
     single_start = len(STARTS) == 1
@@ -246,11 +232,9 @@ class Evaluator:
         self.kernels = _REFERENCE if self.lists else _COMPILED
         self.exact_kernels = EXACT_REFERENCE if self.lists else EXACT_KERNELS
         t = tables
-        arrays: tuple[NDArray[Any], ...] = (
-            t.next_state, t.probs, t.cum, t.accept, t.stop, t.entry_steps,
-            t.starts, t.start_probs, t.start_cum,
-        )  # fmt: skip
+        arrays = t.arrays()
         self._tables: tuple[Any, ...] = tuple(a.tolist() for a in arrays) if self.lists else arrays
+        self._sizes = t.sizes(self.tis)
         uns, up, width = uniform_mixture(t.next_state, t.probs, t.n_actions, t.n_outcomes)
         if self.first:
             width = 0
@@ -266,7 +250,8 @@ class Evaluator:
             self._scratch = (np.zeros(n), np.zeros(n))
         self._snap: Any = None  # per row: the key the last propagation read, or -1
         self._rows: Any = None  # the rows it read
-        self._greedy: tuple[Any, ...] = ()
+        self._greedy: tuple[Any, ...] = ()  # the engine's (Q, M, C, F, T)
+        self._pool: Any = None
         self._read = -1  # rows the last propagation read (-1: none, or not recorded)
         self._value = math.nan
         self.full = self.reused = 0
@@ -274,11 +259,7 @@ class Evaluator:
     def checkpoint(self, Q: Any, M: Any, C: Any, F: Any, T: Any, pool: Any) -> None:
         """Evaluate the greedy policy of the engine's current tables (``Q`` and its row
         caches) until the next checkpoint; ``pool`` breaks ties in sampled rollouts."""
-        self._greedy = (Q, M, C, F, T, pool)
-
-    def _sizes(self) -> tuple[bool, int, int, int]:
-        t = self.tables
-        return self.tis, t.n_states, t.horizon, t.n_actions
+        self._greedy, self._pool = (Q, M, C, F, T), pool
 
     def _trace(self, keys: Any) -> tuple[Any, Any]:
         """``SNAP`` and ``ROWS`` of :func:`~sadsl.rl.learners.exact.exact_kernel` (empty
@@ -297,7 +278,7 @@ class Evaluator:
     def exact(self) -> float:
         """The exact acceptance probability of the current greedy policy."""
         k = self.exact_kernels
-        Q, M, C, F, T, _pool = self._greedy
+        Q, M, C, F, T = self._greedy
         keys = F if self.first else T
         snap, rows = self._trace(keys)
         n_actions = self.tables.n_actions
@@ -307,12 +288,9 @@ class Evaluator:
         ):
             self.reused += 1
             return self._value
-        ns, probs, _cum, _acc, _stop, need, starts, probs0, _scum = self._tables
-        flags = (ns, probs, need, starts, probs0, *self._uniform)
-        sizes = (*self._sizes(), self.tables.n_outcomes)
         value, n_read = k["exact_kernel"](
-            *flags, Q, M, C, F, T, self.first, *sizes, *self._scratch, snap, rows,
-            max(self._read, 0),
+            self._tables, *self._uniform, self._greedy, self.first, self._sizes,
+            *self._scratch, snap, rows, max(self._read, 0),
         )  # fmt: skip
         self.full += 1
         # a probability: the sum of a few million products may round past 1 by an ulp or so
@@ -324,7 +302,6 @@ class Evaluator:
         ``u[r, t]`` picks the outcome of step t of rollout r, ``ustart[r]`` its start
         (several start states only)."""
         t = self.tables
-        ns, _probs, cum, acc, stop, _need, starts, _probs0, scum = self._tables
         flat_u = u.reshape(-1).tolist() if self.lists else np.ascontiguousarray(u).reshape(-1)
         if ustart is None:
             if len(t.starts) > 1:
@@ -332,10 +309,9 @@ class Evaluator:
             ustart = [] if self.lists else np.zeros(0)
         elif self.lists:
             ustart = list(ustart)
-        sizes = (*self._sizes(), t.n_outcomes)
         rollouts = self.kernels["rollouts_kernel"]
-        tables = (ns, cum, acc, stop, starts, scum)
-        return int(rollouts(*tables, *self._greedy, *sizes, flat_u, ustart, len(u)))
+        sizes, n = self._sizes, len(u)
+        return int(rollouts(self._tables, self._greedy, self._pool, sizes, flat_u, ustart, n))
 
 
 def exact_acceptance(

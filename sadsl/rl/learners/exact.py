@@ -44,25 +44,13 @@ __all__ = [
 
 
 def exact_kernel(
-    NS: Any,
-    P: Any,
-    NEED: Any,
-    STARTS: Any,
-    PROBS0: Any,
+    model: Any,
     UNS: Any,
     UP: Any,
     n_uniform: int,
-    Q: Any,
-    M: Any,
-    C: Any,
-    F: Any,
-    T: Any,
+    greedy: Any,
     first: bool,
-    tis: bool,
-    n_states: int,
-    horizon: int,
-    n_actions: int,
-    n_outcomes: int,
+    sizes: Any,
     cur: Any,
     nxt: Any,
     SNAP: Any,
@@ -83,6 +71,9 @@ def exact_kernel(
     to ``SNAP``: the first maximiser (``first``) or the mask of the maximisers.  ``cur``
     and ``nxt`` hold zeros on entry and are left so.
     """
+    NS, P, _CUM, _ACC, _STOP, NEED, STARTS, PROBS0, _START_CUM = model
+    Q, M, C, F, T = greedy
+    tis, n_states, horizon, n_actions, n_outcomes = sizes
     masks = len(T) == len(C)  # the tie masks are kept (else: compare with the row maximum)
     record = len(SNAP) > 0
     for i in range(n_prev):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -49,6 +50,21 @@ class ProductTables:
             np.int64
         )
         return out
+
+    def arrays(self) -> tuple[NDArray[Any], ...]:
+        """The tables the evaluation kernels read, as one record: ``(NS, P, CUM, ACC, STOP,
+        NEED, STARTS, PROBS0, START_CUM)`` (:attr:`next_state`, :attr:`probs`, :attr:`cum`,
+        :attr:`accept`, :attr:`stop`, :attr:`entry_steps`, :attr:`starts`,
+        :attr:`start_probs`, :attr:`start_cum`)."""
+        return (
+            self.next_state, self.probs, self.cum, self.accept, self.stop, self.entry_steps,
+            self.starts, self.start_probs, self.start_cum,
+        )  # fmt: skip
+
+    def sizes(self, time_in_state: bool) -> tuple[bool, int, int, int, int]:
+        """The sizes the evaluation kernels read, as one record: ``(tis, n_states,
+        horizon, n_actions, n_outcomes)``."""
+        return bool(time_in_state), self.n_states, self.horizon, self.n_actions, self.n_outcomes
 
     @property
     def stop(self) -> NDArray[np.bool_]:
