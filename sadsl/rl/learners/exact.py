@@ -117,35 +117,44 @@ def exact_kernel(
                     SNAP[qi] = tie_mask(Q, M[qi], qi * n_actions, n_actions)
                 ROWS[n_rows] = qi
                 n_rows += 1
-            # all tie: one pass over the merged mixture, else one per maximiser
-            mixture = c > 1 and c == n_actions and n_uniform > 0
-            passes = 1 if mixture else c
+            if c > 1 and c == n_actions and n_uniform > 0:  # all tie: the merged mixture
+                c = 0
+                for k in range(s * n_uniform, s * n_uniform + n_uniform):
+                    p = UP[k]
+                    if p == 0.0:
+                        continue
+                    s2 = UNS[k]
+                    need = NEED[s2]
+                    if need < 0:
+                        accepted += m * p
+                    elif need <= left:
+                        nxt[s2] += m * p
+                        if s2 < lo2:
+                            lo2 = s2
+                        if s2 > hi2:
+                            hi2 = s2
             mq = M[qi]
             lo_q = qi * n_actions
             done = 0
-            while done < passes:
-                if mixture:
-                    SUCC, PROB, base, width, mass = UNS, UP, s * n_uniform, n_uniform, m
-                else:
-                    if a > F[qi]:  # the next maximiser after the previous one
-                        if masks:
-                            while not (T[qi] >> a) & 1:
-                                a += 1
-                        else:
-                            while Q[lo_q + a] != mq:
-                                a += 1
-                    SUCC, PROB, width, mass = NS, P, n_outcomes, w
-                    base = (s * n_actions + a) * n_outcomes
-                for k in range(base, base + width):
-                    p = PROB[k]
+            while done < c:
+                if a > F[qi]:  # the next maximiser after the previous one
+                    if masks:
+                        while not (T[qi] >> a) & 1:
+                            a += 1
+                    else:
+                        while Q[lo_q + a] != mq:
+                            a += 1
+                base = (s * n_actions + a) * n_outcomes
+                for k in range(base, base + n_outcomes):
+                    p = P[k]
                     if p == 0.0:
                         continue
-                    s2 = SUCC[k]
+                    s2 = NS[k]
                     need = NEED[s2]
                     if need < 0:
-                        accepted += mass * p
+                        accepted += w * p
                     elif need <= left:
-                        nxt[s2] += mass * p
+                        nxt[s2] += w * p
                         if s2 < lo2:
                             lo2 = s2
                         if s2 > hi2:
