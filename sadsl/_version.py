@@ -2,4 +2,4 @@
 
 __all__ = ["__version__"]
 
-__version__ = "0.1.0"  # keep equal to [project] version in pyproject.toml
+__version__ = "0.1.0"  # the one place: pyproject.toml reads it ([tool.hatch.version])

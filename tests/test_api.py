@@ -121,3 +121,15 @@ def test_no_module_imports_a_facade() -> None:
                 assert target not in {"sadsl", "sadsl.api"}, (str(rel), node.lineno)
             elif isinstance(node, ast.Import):
                 assert not {a.name for a in node.names} & {"sadsl", "sadsl.api"}, str(rel)
+
+
+def test_the_version_has_one_source() -> None:
+    """pyproject.toml reads the version from sadsl/_version.py (hatch), so the installed
+    distribution and ``sadsl.__version__`` agree."""
+    import importlib.metadata
+    import tomllib
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert "version" not in project["project"] and "version" in project["project"]["dynamic"]
+    assert project["tool"]["hatch"]["version"]["path"] == "sadsl/_version.py"
+    assert importlib.metadata.version("sadsl") == sadsl.__version__
