@@ -118,7 +118,12 @@ def test_no_module_imports_a_facade() -> None:
             if isinstance(node, ast.ImportFrom):
                 base = package[: len(package) - node.level + 1] if node.level else []
                 target = ".".join([*base, node.module] if node.module else base)
-                assert target not in {"sadsl", "sadsl.api"}, (str(rel), node.lineno)
+                modules = all(  # from .. import ir: the module sadsl.ir, not the facade
+                    (ROOT / target.replace(".", "/") / a.name).is_dir()
+                    or (ROOT / target.replace(".", "/") / f"{a.name}.py").is_file()
+                    for a in node.names
+                )
+                assert modules or target not in {"sadsl", "sadsl.api"}, (str(rel), node.lineno)
             elif isinstance(node, ast.Import):
                 assert not {a.name for a in node.names} & {"sadsl", "sadsl.api"}, str(rel)
 

@@ -227,11 +227,11 @@ def test_normalisation_merges_sinks_and_keeps_names() -> None:
 
 def test_lavaei_d43() -> None:
     seq = compile_spec(load("sequential.sa"))
-    assert np.allclose(lavaei_potential(seq.eta, seq.initial), [0, 1 / 6, 1 / 3, 1])
+    assert np.allclose(lavaei_potential(seq.eta, seq.initial, 0.5), [0, 1 / 6, 1 / 3, 1])
     br = compile_spec(load("branching.sa"))
-    assert np.allclose(lavaei_potential(br.eta, br.initial), [0, 0, 1 / 4, 1])
+    assert np.allclose(lavaei_potential(br.eta, br.initial, 0.5), [0, 0, 1 / 4, 1])
     reach = compile_spec(load("reach.sa"))
-    lav = lavaei_potential(reach.eta, reach.initial)
+    lav = lavaei_potential(reach.eta, reach.initial, 0.5)
     assert reach.rejecting is not None
     assert lav[reach.accepting] == 1
     assert lav[reach.rejecting] == -0.5

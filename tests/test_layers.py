@@ -143,9 +143,24 @@ def _imported(node: ast.Import | ast.ImportFrom, package: str) -> list[str]:
     return [mod, *submodules]
 
 
+def _named_imports(tree: ast.Module) -> set[str]:
+    """Modules imported by name at run time: ``importlib.import_module("sadsl.x")`` with a
+    literal name, and the values of a lazy-attribute table (``_LAZY = {"name": "sadsl.x"}``)."""
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        call = isinstance(node, ast.Call) and ast.unparse(node.func).endswith("import_module")
+        if call and node.args and isinstance(node.args[0], ast.Constant):
+            out.add(str(node.args[0].value))
+        targets = node.targets if isinstance(node, ast.Assign) else []
+        if any(isinstance(t, ast.Name) and t.id == "_LAZY" for t in targets):
+            assert isinstance(node, ast.Assign) and isinstance(node.value, ast.Dict)
+            out.update(str(v.value) for v in node.value.values if isinstance(v, ast.Constant))
+    return {m for m in out if m == "sadsl" or m.startswith("sadsl.")}
+
+
 def imports(name: str) -> tuple[set[str], set[str]]:
-    """(every module the file imports, anywhere and of any kind; those imported at module
-    level)."""
+    """(every module the file imports, anywhere and of any kind: statements, lazy tables
+    and ``import_module``; those imported by statements at module level)."""
     path = MODULES[name]
     tree = ast.parse(path.read_text(encoding="utf-8"))
     package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
@@ -154,7 +169,7 @@ def imports(name: str) -> tuple[set[str], set[str]]:
         for node in ast.walk(tree)
         if isinstance(node, ast.Import | ast.ImportFrom)
         for m in _imported(node, package)
-    }
+    } | _named_imports(tree)
     top = {
         m
         for node in tree.body
@@ -166,25 +181,29 @@ def imports(name: str) -> tuple[set[str], set[str]]:
 
 def sadsl_imports(name: str) -> set[str]:
     """The modules of sadsl that ``name`` imports (the nearest existing module of a dotted
-    name), itself and its own parent packages left out."""
+    name); a package named explicitly (``from .. import X``) is its ``__init__``."""
     out = set()
     for m in imports(name)[0]:
         if m != "sadsl" and not m.startswith("sadsl."):
             continue
         while m not in MODULES and "." in m:
             m = m.rsplit(".", 1)[0]
-        if m != name and not (m != "sadsl" and name.startswith(m + ".")):
+        if m != name:
             out.add(m)
     return out
 
 
 def _place(name: str, layers: tuple[tuple[str, ...], ...]) -> tuple[int, str] | None:
-    """(layer index, room) of ``name``: its longest matching room."""
+    """(layer index, room) of ``name``: its longest matching room (the facade ``sadsl``
+    only itself); a room's own ``__init__`` given parts stands above them all."""
+    for room, parts in PART_LAYERS.items():
+        if layers is parts and name == room:
+            return len(parts), room
     found = [
         (len(room), i, room)
         for i, layer in enumerate(layers)
         for room in layer
-        if name == room or name.startswith(room + ".")
+        if name == room or (room != "sadsl" and name.startswith(room + "."))
     ]
     if not found:
         return None
@@ -228,6 +247,8 @@ def test_the_layer_rule_refuses_what_it_should() -> None:
     assert _violation("sadsl.rl.product", "sadsl.render.dot", LAYERS)  # a sibling
     assert _violation("sadsl.experiments.run", "sadsl", LAYERS)  # the facade
     assert _violation("sadsl.rl.methods.base", "sadsl.rl.tasks", PART_LAYERS["sadsl.rl"])
+    assert _violation("sadsl.rl.methods.base", "sadsl.rl", PART_LAYERS["sadsl.rl"])  # its __init__
+    assert _place("sadsl.newthing", LAYERS) is None  # a room of its own must be listed
     assert not _violation("sadsl.rl.tasks.files", "sadsl.rl.methods", PART_LAYERS["sadsl.rl"])
     assert not _violation("sadsl.gym.envs", "sadsl.rl.envs", LAYERS)
     assert not _violation("sadsl.checks.base", "sadsl.checks.collector", LAYERS)  # one room

@@ -3,13 +3,12 @@
 from .build import DENSE_LIMIT, compile_automaton, compile_spec
 from .distances import RegionDistance, hausdorff
 from .files import TABLE_FORMATS  # binds CompiledSpec.save/load/from_dict/from_json
-from .lavaei import DEFAULT_KAPPA, lavaei_potential
+from .lavaei import lavaei_potential
 from .normalize import Normalized, eta_levels, normalize
 from .phi_sym import phi_sym
 from .tables import FORMAT, CompiledSpec
 
 __all__ = [
-    "DEFAULT_KAPPA",
     "DENSE_LIMIT",
     "FORMAT",
     "TABLE_FORMATS",

@@ -4,10 +4,11 @@
     Phi_k(q) = kappa * (etab(q) - eta(q_init)) / (1 - eta_max)   if eta(q) > 0
 
 with ``etab = min(eta, eta_max)`` so dead locations get a finite value.  The orientation
-is "progress": the shaped reward is ``R + Phi_k(q') - Phi_k(q)``.
+is "progress": the shaped reward is ``R + Phi_k(q') - Phi_k(q)``.  kappa's default (0.5)
+belongs to the method, :data:`sadsl.rl.methods.lavaei.KAPPA`.
 
 >>> import numpy as np
->>> [round(float(v), 4) + 0.0 for v in lavaei_potential(np.array([3.0, 2.0, 1.0, 0.0]), 0)]
+>>> [round(float(v), 4) + 0.0 for v in lavaei_potential(np.array([3.0, 2.0, 1.0, 0.0]), 0, 0.5)]
 [0.0, 0.1667, 0.3333, 1.0]
 """
 
@@ -16,14 +17,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["DEFAULT_KAPPA", "lavaei_potential"]
-
-DEFAULT_KAPPA = 0.5
+__all__ = ["lavaei_potential"]
 
 
-def lavaei_potential(
-    eta: NDArray[np.float64], initial: int, kappa: float = DEFAULT_KAPPA
-) -> NDArray[np.float64]:
+def lavaei_potential(eta: NDArray[np.float64], initial: int, kappa: float) -> NDArray[np.float64]:
     """Phi_kappa per location, from the eta levels (inf for dead locations)."""
     finite = eta[np.isfinite(eta)]
     eta_max = 1.0 + (float(finite.max()) if finite.size else 0.0)

@@ -28,7 +28,7 @@ from ..errors import TaskError
 from ..rl.learners import TIE_POOL, solve_product
 from ..rl.learners.factory import make_learner
 from ..rl.learners.qlearning import ENGINES
-from ..rl.methods import get_method, method_names
+from ..rl.methods import get_method, method_names, methods
 from ..rl.product import Product, build_product
 from ..rl.tasks import Task, TrainConfig
 from ..support.arguments import arg, check_choice, check_instance
@@ -246,10 +246,15 @@ def protocol(cfg: TrainConfig, episodes: int) -> dict[str, Any]:
 
 
 def train_fields(cfg: TrainConfig) -> dict[str, Any]:
-    """Every field of ``cfg``, each method constant as a key of its own (``kappa``,
-    ``beta``): what a run's protocol shows and a sweep's fingerprint digests."""
+    """Every field of ``cfg``, each registered method's constant as a key of its own
+    (``kappa``, ``beta``; its default where ``cfg`` does not set it, as for a
+    :func:`sadsl.make_task` task): what a run's protocol shows and a sweep's fingerprint
+    digests."""
     out = dataclasses.asdict(cfg)
-    out.update(dict(out.pop("constants")))
+    given = dict(out.pop("constants"))
+    for method in methods().values():
+        for constant in method.constants:
+            out[constant.name] = given.get(constant.name, constant.default)
     return out
 
 

@@ -36,7 +36,7 @@ KINDS: dict[str, tuple[bool, frozenset[str]]] = {
     "sooner_in": (False, frozenset({"level", "configuration", "baseline"})),
 }
 _DEFAULTS: dict[str, Any] = {
-    "level": 0.99,
+    "level": THRESHOLDS[-1],
     "metric": "final",
     "margin": 0.05,
     "below": 0.05,
@@ -57,7 +57,7 @@ class Claim:
     a: str
     b: str | None = None
     metric: str = "final"
-    level: float = 0.99  # sooner: the fraction of p* to reach
+    level: float = THRESHOLDS[-1]  # sooner: the fraction of p* to reach
     margin: float = 0.05  # equal: |mean difference| bound of the interval
     below: float = 0.05  # nothing: the mean final stays below below * p*
     at_least: float = 0.5  # learns: the mean final reaches at least at_least * p*

@@ -52,10 +52,12 @@ def summary_document(
     }
 
 
+_LEVELS = [f"{level:g} p*" for level in THRESHOLDS]  # "0.9 p*", "0.99 p*"
+
 _PLAIN_INTRO = (
     "Episodes until the exact acceptance probability of the greedy policy first reaches "
-    '0.9 p* and 0.99 p*: median over seeds (min-max); "never" when at most half of the '
-    "seeds get there. Final: exact acceptance (mean over seeds) and the pooled sampled "
+    f'{" and ".join(_LEVELS)}: median over seeds (min-max); "never" when at most half of '
+    "the seeds get there. Final: exact acceptance (mean over seeds) and the pooled sampled "
     "estimate with its Wilson 95% interval. AUC: area under the exact curve, normalised."
 )
 
@@ -69,7 +71,8 @@ _INTRO = (
     '"Configurations"). **final exact**: the exact acceptance '
     "probability of the final greedy policy, mean over seeds. **IQM**: its interquartile "
     "mean. **AUC**: the area under the exact curve over the episode span, mean over seeds. "
-    "**to 0.9 p\\***, **to 0.99 p\\***: the first checkpoint whose exact acceptance reaches "
+    + ", ".join(f"**to {level:g} p\\***" for level in THRESHOLDS)
+    + ": the first checkpoint whose exact acceptance reaches "
     "that level, median [interquartile range] over seeds, a seed that never gets there "
     "counting as infinitely many episodes. **sampled**: the paper's estimate, greedy "
     "rollouts pooled over seeds, with its Wilson 95% interval: rollout noise only, not "
@@ -118,20 +121,20 @@ def _sampled(s: MethodSummary) -> str:
 
 
 def _plain_table(rows: list[MethodSummary]) -> str:
-    lines = [
-        "| configuration | method | seeds | to 0.9 p* | to 0.99 p* | final exact "
-        "| final sampled (95% CI) | AUC | wall s | steps/s |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    head = ["configuration", "method", "seeds", *(f"to {x}" for x in _LEVELS), "final exact"]
+    head += ["final sampled (95% CI)", "AUC", "wall s", "steps/s"]
+    lines = [_row(head), _row(["---"] * len(head)).replace(" ", "")]
     for s in rows:
-        lines.append(
-            f"| {s.configuration} | {s.method} | {len(s.seeds)} | "
-            f"{s.reach_text(0.9)} | {s.reach_text(0.99)} | "
-            f"{statistics.fmean(s.final_exact):.3f} | {_sampled(s)} | "
-            f"{statistics.fmean(s.auc):.3f} | {s.wall_seconds:.1f} | "
-            f"{s.steps_per_second:,.0f} |"
-        )
+        cells = [s.configuration, s.method, str(len(s.seeds))]
+        cells += [s.reach_text(level) for level in THRESHOLDS]
+        cells += [f"{statistics.fmean(s.final_exact):.3f}", _sampled(s)]
+        cells += [f"{statistics.fmean(s.auc):.3f}", f"{s.wall_seconds:.1f}"]
+        lines.append(_row([*cells, f"{s.steps_per_second:,.0f}"]))
     return "\n".join(lines)
+
+
+def _row(cells: list[str]) -> str:
+    return "| " + " | ".join(cells) + " |"
 
 
 def _ci(e: Estimate, digits: int = 3) -> str:
@@ -150,11 +153,10 @@ def _reach(sp: Spread) -> str:
 
 
 def _groups_table(rows: list[MethodSummary], analysis: Analysis) -> str:
-    lines = [
-        "| configuration | method | seeds | final exact | IQM | AUC | to 0.9 p* "
-        "| to 0.99 p* | sampled (Wilson 95%, rollout noise) | wall s | steps/s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    head = ["configuration", "method", "seeds", "final exact", "IQM", "AUC"]
+    head += [f"to {x}" for x in _LEVELS]
+    head += ["sampled (Wilson 95%, rollout noise)", "wall s", "steps/s"]
+    lines = [_row(head), _row(["---"] * len(head)).replace(" ", "")]
     for s in rows:
         g = analysis.groups[s.task, s.method, s.configuration]
         lines.append(

@@ -76,12 +76,15 @@ def _split(runs: list[dict[str, Any]]) -> dict[str, float]:
 
 
 def one_run(task: str | Path = "sequential", method: str = "symbolic") -> dict[str, Any]:
-    """One default run of ``task`` (``sadsl train``), and a 1-episode reach run for the
-    memory every run pays before its own tables (Python, numpy, numba and its kernels)."""
+    """One default run of ``task`` (``sadsl train``), and then a 1-episode reach run for the
+    memory every run pays before its own tables (Python, numpy, numba and its kernels).
+
+    The floor is measured second, so that both runs find numba's kernels compiled on disk
+    where the first one had to compile them (compiling takes more memory than running)."""
     with tempfile.TemporaryDirectory(prefix="sadsl-bench-") as tmp:
-        floor = _run(["train", "reach", "--episodes", "1", "--quiet", "--out", tmp])[2]
         wall, cpu, peak = _run(["train", str(task), "--method", method, "--quiet", "--out", tmp])
         record = json.loads(next(Path(tmp).glob(f"*__{method}__0/run.json")).read_text())
+        floor = _run(["train", "reach", "--episodes", "1", "--quiet", "--out", f"{tmp}/floor"])[2]
     return {
         "task": record["task"],
         "method": method,
