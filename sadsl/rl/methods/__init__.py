@@ -1,8 +1,9 @@
 """The reward-method registry: every module here that defines ``METHOD`` is a method.
 
-The rewards, the learners, the Gymnasium shaping, the task loader, the CLI's choices and
-the docs' list all read this registry, so adding a method touches one module (plus its
-tests): a module here, or one of your own that calls :func:`register`.  A method declares
+The rewards, the learners, the Gymnasium shaping, the task loader, the task schema and
+the CLI's choices all read this registry, so adding a method touches one module (plus its
+tests and the docs' tables): a module here, or, inside one Python process (not the CLI,
+nor the spawned workers of a sweep), one of your own that calls :func:`register`.  A method declares
 its own constants (:class:`Constant`): the task files' ``[train]`` and the Gymnasium
 wrappers' keywords accept them with no other change.  Method modules import numpy lazily:
 listing the methods (``sadsl train --help``) stays light.
