@@ -21,7 +21,7 @@ import numpy as np
 import sadsl
 from sadsl import load_task
 from sadsl.experiments.run import train
-from sadsl.rl import build_product, solve_product
+from sadsl.rl import Task, build_product, solve_product
 from sadsl.rl.learners.taumdp import TauLearner
 
 SPEC = """spec recurrence_k{k}
@@ -33,7 +33,7 @@ formula G[0,10] (F[0,{k}] A & F[0,{k}] B)
 """
 
 
-def window_task(k: int) -> sadsl.Task:
+def window_task(k: int) -> Task:
     """The bundled recurrence task with ``F[0,k]`` windows (same grid, horizon, protocol)."""
     task = load_task("recurrence")
     spec = sadsl.parse(SPEC.format(k=k), f"recurrence_k{k}.sa")

@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from .rl.methods import method_names
     from .rl.solving import solve
     from .rl.tasks import TrainConfig
-    from .rl.tasks.loading import load_task, make_task
+    from .rl.tasks.loading import load_task, make_task, parse_task
 
 __all__ = [
     "CompileError",
@@ -70,6 +70,7 @@ __all__ = [
     "make_task",
     "method_names",
     "parse",
+    "parse_task",
     "plot_potential",
     "save_figure",
     "solve",
@@ -88,6 +89,7 @@ _LAZY = {
     "save_figure": "sadsl.render",
     "load_task": "sadsl.rl.tasks.loading",
     "make_task": "sadsl.rl.tasks.loading",
+    "parse_task": "sadsl.rl.tasks.loading",
     "solve": "sadsl.rl.solving",
     "train": "sadsl.experiments.run",
     "RunRecord": "sadsl.experiments.run",

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["DOCS", "GOLDEN", "GOLDEN_COMPILED", "GOLDEN_DOT", "PKG", "REPO", "ROOT", "SPECS"]
+__all__ = ["DOCS", "GOLDEN", "GOLDEN_COMPILED", "GOLDEN_DOT", "PKG", "ROOT", "SPECS"]
 
 ROOT = Path(__file__).resolve().parents[1]  # the checkout
-REPO = ROOT
 PKG = ROOT / "sadsl"
 SPECS = ROOT / "specs"
 DOCS = ROOT / "docs"

@@ -18,7 +18,7 @@ import sys
 from fractions import Fraction
 
 import pytest
-from paths import REPO
+from paths import ROOT as REPO
 
 from sadsl.checks import analyse
 from sadsl.cli import main

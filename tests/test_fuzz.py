@@ -24,7 +24,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from paths import REPO
+from paths import ROOT as REPO
 from test_bad_specs import edge_regions, witness_problems
 
 import sadsl

@@ -7,12 +7,14 @@ methods/   one module per reward method (its potentials, constants, learner); th
 rewards.py one method's shaping on a spec (and on a product's states)
 learners/  the Q-learning kernel (numba and reference engines), the tau-MDP,
            exact and sampled evaluation, value iteration for p*
+solving.py p* of a task and the optimal first actions (``sadsl solve``)
 """
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ..support.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from .envs import FiniteMDP, GridWorld, MDPError, finite_mdp, parse_ascii_map
@@ -33,30 +35,30 @@ if TYPE_CHECKING:
 # name -> submodule that defines it, loaded on first access (PEP 562), so that reading
 # the method registry (``sadsl train --help``) does not import numpy.
 _LAZY = {
-    "FiniteMDP": "envs",
-    "GridWorld": "envs",
-    "MDPError": "envs",
-    "finite_mdp": "envs",
-    "parse_ascii_map": "envs",
-    "Solution": "learners",
-    "solve_product": "learners",
-    "Constant": "methods",
-    "Method": "methods",
-    "Potentials": "methods",
-    "get_method": "methods",
-    "method_names": "methods",
-    "register": "methods",
-    "Product": "product",
-    "build_product": "product",
-    "Shaping": "rewards",
-    "reward_tables": "rewards",
-    "PAPER_TASKS": "tasks",
-    "EpsilonSchedule": "tasks",
-    "LearningRate": "tasks",
-    "Task": "tasks",
-    "TrainConfig": "tasks",
-    "find_task": "tasks",
-    "make_task": "tasks",
+    "FiniteMDP": "sadsl.rl.envs",
+    "GridWorld": "sadsl.rl.envs",
+    "MDPError": "sadsl.rl.envs",
+    "finite_mdp": "sadsl.rl.envs",
+    "parse_ascii_map": "sadsl.rl.envs",
+    "Solution": "sadsl.rl.learners",
+    "solve_product": "sadsl.rl.learners",
+    "Constant": "sadsl.rl.methods",
+    "Method": "sadsl.rl.methods",
+    "Potentials": "sadsl.rl.methods",
+    "get_method": "sadsl.rl.methods",
+    "method_names": "sadsl.rl.methods",
+    "register": "sadsl.rl.methods",
+    "Product": "sadsl.rl.product",
+    "build_product": "sadsl.rl.product",
+    "Shaping": "sadsl.rl.rewards",
+    "reward_tables": "sadsl.rl.rewards",
+    "PAPER_TASKS": "sadsl.rl.tasks",
+    "EpsilonSchedule": "sadsl.rl.tasks",
+    "LearningRate": "sadsl.rl.tasks",
+    "Task": "sadsl.rl.tasks",
+    "TrainConfig": "sadsl.rl.tasks",
+    "find_task": "sadsl.rl.tasks",
+    "make_task": "sadsl.rl.tasks",
 }
 
 __all__ = [
@@ -87,8 +89,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sadsl.rl' has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+__getattr__ = lazy_attributes(__name__, _LAZY, globals())
