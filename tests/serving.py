@@ -4,12 +4,27 @@ from __future__ import annotations
 
 import http.client
 import json
+import os
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
 from sadsl.serve import Limits, make_server, url_of
+
+#: Debian's Chromium (or $SADSL_CHROMIUM) and its flags for a headless run with no network
+#: of its own: the browser tests and docs/img/playground.py launch it so.
+CHROMIUM = os.environ.get("SADSL_CHROMIUM", "/usr/bin/chromium")
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 
 def need(program: str, what: str) -> None:

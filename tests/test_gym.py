@@ -18,7 +18,7 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-from gridtasks import grid_of  # noqa: E402
+from gridtasks import FROZEN_LAKE, grid_of, lake_valuation  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from paths import ROOT  # noqa: E402
 
@@ -46,26 +46,6 @@ pytestmark = [
     pytest.mark.filterwarnings("ignore:.*different from the unwrapped version"),
     pytest.mark.filterwarnings("ignore:.*Not able to test alternative render modes"),
 ]
-
-FROZEN_LAKE = """
-var row : int [0, 3]
-var col : int [0, 3]
-region hole = (row == 1 & (col == 1 | col == 3)) | (row == 2 & col == 3) | (row == 3 & col == 0)
-region goal = row == 3 & col == 3
-automaton {
-  initial walking
-  accepting safe
-  walking -> safe on goal
-  walking -> fell on hole
-  walking -> walking on else
-  fell -> fell on true
-  safe -> safe on true
-}
-"""
-
-
-def lake_valuation(s: Any) -> dict[str, int]:
-    return {"row": int(s) // 4, "col": int(s) % 4}
 
 
 def frozen_lake(**kwargs: Any) -> SpecWrapper:

@@ -16,6 +16,8 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from gridtasks import FROZEN_LAKE, lake_valuation  # noqa: E402
+
 import sadsl  # noqa: E402
 import sadsl.gym  # noqa: E402
 from sadsl import load_task  # noqa: E402
@@ -201,29 +203,8 @@ def _sb3_probabilities(model: Any, obs: Any) -> np.ndarray:
 # -- any spec-wrapped finite env -------------------------------------------------------------
 
 
-FROZEN = """
-var row : int [0, 3]
-var col : int [0, 3]
-region hole = (row == 1 & (col == 1 | col == 3)) | (row == 2 & col == 3) | (row == 3 & col == 0)
-region goal = row == 3 & col == 3
-automaton {
-  initial walking
-  accepting safe
-  walking -> safe on goal
-  walking -> fell on hole
-  walking -> walking on else
-  fell -> fell on true
-  safe -> safe on true
-}
-"""
-
-
-def lake_valuation(state: Any) -> dict[str, int]:
-    return {"row": int(state) // 4, "col": int(state) % 4}
-
-
 def test_a_toy_text_env_in_a_spec_wrapper_agrees_with_value_iteration_and_rollouts() -> None:
-    spec = sadsl.parse(FROZEN)
+    spec = sadsl.parse(FROZEN_LAKE)
     env = SpecWrapper(gym.make("FrozenLake-v1"), spec, valuation=lake_valuation, gamma=1.0)
     # the optimal FrozenLake policy (LEFT=0, DOWN=1, RIGHT=2, UP=3) per cell
     best = np.array([0, 3, 3, 3, 0, 0, 0, 0, 3, 1, 0, 0, 0, 2, 1, 0])

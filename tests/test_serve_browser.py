@@ -19,19 +19,8 @@ from typing import Any
 
 import pytest
 from paths import ROOT
-from serving import need, running
+from serving import ARGS, CHROMIUM, need, running
 
-CHROMIUM = os.environ.get("SADSL_CHROMIUM", "/usr/bin/chromium")
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 BROKEN = (
     "spec broken\nvar x : int [0, 5]\nregion A = x >= 3 & z <= 1\n"
     "automaton {\n  initial q0\n  accepting qF\n  q0 -> qF on A\n  q0 -> q0 on else\n"

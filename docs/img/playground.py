@@ -15,22 +15,13 @@ import threading
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests"))  # serving.py: the browser tests' Chromium
 OUT = ROOT / "docs" / "img" / "playground.png"
-CHROMIUM = os.environ.get("SADSL_CHROMIUM", "/usr/bin/chromium")
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 
 
 def main() -> int:
     from playwright.sync_api import sync_playwright
+    from serving import ARGS, CHROMIUM
 
     from sadsl.serve import make_server, url_of
     from sadsl.serve.worker import warm_up

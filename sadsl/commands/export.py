@@ -38,11 +38,9 @@ def run(args: argparse.Namespace) -> int:
     if not (args.spec.endswith(".toml") or bundled):  # a spec (a device is refused: I001)
         spec = load_spec(args.spec)
     else:  # a task file or a bundled task: its spec
-        from ..checks.stages import load
-        from ..rl.methods import methods
-        from ..rl.tasks import read_task
+        from ..rl.tasks.loading import load_task
 
-        spec = read_task(task_path(args.spec), load, methods=methods()).spec
+        spec = load_task(task_path(args.spec)).spec
     text = to_hoa(compile_spec(spec, dense=False), plain=args.plain)
     write_output(args.output, text)
     return EXIT_OK

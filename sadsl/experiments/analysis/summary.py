@@ -123,7 +123,7 @@ def _sampled(s: MethodSummary) -> str:
 def _plain_table(rows: list[MethodSummary]) -> str:
     head = ["configuration", "method", "seeds", *(f"to {x}" for x in _LEVELS), "final exact"]
     head += ["final sampled (95% CI)", "AUC", "wall s", "steps/s"]
-    lines = [_row(head), _row(["---"] * len(head)).replace(" ", "")]
+    lines = [_row(head), "|---" * len(head) + "|"]
     for s in rows:
         cells = [s.configuration, s.method, str(len(s.seeds))]
         cells += [s.reach_text(level) for level in THRESHOLDS]
@@ -156,7 +156,7 @@ def _groups_table(rows: list[MethodSummary], analysis: Analysis) -> str:
     head = ["configuration", "method", "seeds", "final exact", "IQM", "AUC"]
     head += [f"to {x}" for x in _LEVELS]
     head += ["sampled (Wilson 95%, rollout noise)", "wall s", "steps/s"]
-    lines = [_row(head), _row(["---"] * len(head)).replace(" ", "")]
+    lines = [_row(head), "|---" * len(head) + "|"]
     for s in rows:
         g = analysis.groups[s.task, s.method, s.configuration]
         lines.append(
